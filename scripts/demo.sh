@@ -4,7 +4,7 @@
 # `memsgins compare` on it: the table on the terminal, the report in out/demo/output/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/build.sh
+MEMSGINS_TARGETS=memsgins ./scripts/build.sh
 ./build/memsgins simulate data/scenarios/default.yaml --out out/demo
 ./build/memsgins compare out/demo/config.yaml
 echo "Open out/demo/output/report.md (figures beside it) to see the comparison."

@@ -64,15 +64,6 @@ ProcessNoise ProcessNoiseFromImuNoise(const imu::ImuNoise& noise) {
   return q;
 }
 
-Vec3 RevertingShare(const Vec3& gauss_markov_std, const Vec3& initial_std) {
-  Vec3 w;
-  for (int a = 0; a < 3; ++a) {
-    const double s2 = gauss_markov_std(a) * gauss_markov_std(a);
-    const double s02 = initial_std(a) * initial_std(a);
-    w(a) = s2 > 0.0 ? s2 / std::max(s2, s02) : 0.0;
-  }
-  return w;
-}
 
 template <int N>
 typename CovarianceAccumulator<N>::NavBlocks CovarianceAccumulator<N>::NavigationBlocks(

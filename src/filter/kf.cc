@@ -248,10 +248,10 @@ void ForwardFilter<N>::Initialise(const KfInit& init, const imu::ImuNoise& noise
   if (!opt_.estimate_lever_arm) sens_std.lever_arm_b.setZero();
   // Only the in-run (Gauss-Markov) share of each sensor error reverts to zero; the turn-on
   // part, the excess of the initial std over the instability, is a constant (ProcessNoise).
-  noise_.gyro_bias_share = RevertingShare(noise.gyro_bias_std, sens_std.gyro_bias);
-  noise_.accel_bias_share = RevertingShare(noise.accel_bias_std, sens_std.accel_bias);
-  noise_.gyro_scale_share = RevertingShare(noise.gyro_scale_std, sens_std.gyro_scale);
-  noise_.accel_scale_share = RevertingShare(noise.accel_scale_std, sens_std.accel_scale);
+  noise_.gyro_bias_share = imu::RevertingShare(noise.gyro_bias_std, sens_std.gyro_bias);
+  noise_.accel_bias_share = imu::RevertingShare(noise.accel_bias_std, sens_std.accel_bias);
+  noise_.gyro_scale_share = imu::RevertingShare(noise.gyro_scale_std, sens_std.gyro_scale);
+  noise_.accel_scale_share = imu::RevertingShare(noise.accel_scale_std, sens_std.accel_scale);
   acc_ = CovarianceAccumulator<N>(noise_, opt_.discretization, opt_.strapdown);
   UpdateScaleInverses();
 

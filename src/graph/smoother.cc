@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <string>
@@ -642,25 +643,29 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
   std::vector<ImuFactor*> imu_factors;
   imu_factors.reserve(num_nodes - 1);
   const imu::ImuNoise& noise = input.noise;
+  const Vec3 kNoPrior = Vec3::Constant(std::numeric_limits<double>::infinity());
+  const Vec3 initial_gyro_bias_std = input.use_prior ? input.prior.gyro_bias_std : kNoPrior;
+  const Vec3 initial_accel_bias_std = input.use_prior ? input.prior.accel_bias_std : kNoPrior;
   for (size_t i = 0; i + 1 < num_nodes; ++i) {
     auto* f = new ImuFactor(std::move(pre[i]), options.earth_rotation);
     imu_factors.push_back(f);
     NodeBlocks& a = nodes[i];
     NodeBlocks& b = nodes[i + 1];
     problem.AddResidualBlock(f, nullptr, {a.p, a.q, a.v, a.b, b.p, b.q, b.v});
-    // Bias transition over T (imu/ discretisation), with the floors of SmootherOptions.
+    // Bias transition over T: the estimators' bias model of imu/ (the turn-on part of the
+    // prior's bias std is a constant, only the in-run share reverts, as in the KF), with the
+    // floors of SmootherOptions.
     const double T = plan.t[i + 1] - plan.t[i];
-    const double phi = imu::GaussMarkovPhi(T, noise.corr_time_s);
-    const Vec3 var_g = imu::GaussMarkovDiscreteVariance(noise.gyro_bias_std, noise.corr_time_s, T) +
-                       imu::RandomWalkDiscreteVariance(noise.gyro_bias_rw, T);
-    const Vec3 var_a =
-        imu::GaussMarkovDiscreteVariance(noise.accel_bias_std, noise.corr_time_s, T) +
-        imu::RandomWalkDiscreteVariance(noise.accel_bias_rw, T);
+    const imu::BiasTransition tg = imu::BiasStepTransition(
+        noise.gyro_bias_std, initial_gyro_bias_std, noise.gyro_bias_rw, noise.corr_time_s, T);
+    const imu::BiasTransition ta = imu::BiasStepTransition(
+        noise.accel_bias_std, initial_accel_bias_std, noise.accel_bias_rw, noise.corr_time_s, T);
     const double floor_g = options.min_gyro_bias_rw * options.min_gyro_bias_rw * T;
     const double floor_a = options.min_accel_bias_rw * options.min_accel_bias_rw * T;
-    Vec6 sigma_d;
-    sigma_d << var_g.cwiseMax(floor_g).cwiseSqrt(), var_a.cwiseMax(floor_a).cwiseSqrt();
-    problem.AddResidualBlock(new BiasFactor(Vec6::Constant(phi), sigma_d), nullptr, a.b, b.b);
+    Vec6 phi, sigma_d;
+    phi << tg.phi, ta.phi;
+    sigma_d << tg.variance.cwiseMax(floor_g).cwiseSqrt(), ta.variance.cwiseMax(floor_a).cwiseSqrt();
+    problem.AddResidualBlock(new BiasFactor(phi, sigma_d), nullptr, a.b, b.b);
   }
   pre.clear();
   for (const auto& [fix_index, node_index] : plan.gnss) {

@@ -1,5 +1,6 @@
 #include "memsgins/imu/error_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -140,6 +141,40 @@ Vec3 RandomWalkDiscreteVariance(const Vec3& density, double dt_s) {
   return Vec3(RandomWalkDiscreteVariance(density.x(), dt_s),
               RandomWalkDiscreteVariance(density.y(), dt_s),
               RandomWalkDiscreteVariance(density.z(), dt_s));
+}
+
+Vec3 RevertingShare(const Vec3& gauss_markov_std, const Vec3& initial_std) {
+  Vec3 w;
+  for (int a = 0; a < 3; ++a) {
+    const double s2 = gauss_markov_std(a) * gauss_markov_std(a);
+    const double s02 = initial_std(a) * initial_std(a);
+    w(a) = s2 > 0.0 ? s2 / std::max(s2, s02) : 0.0;
+  }
+  return w;
+}
+
+BiasTransition BiasStepTransition(const Vec3& gauss_markov_std, const Vec3& initial_std,
+                                  const Vec3& random_walk_density, double tau_s, double dt_s) {
+  CheckDt(dt_s, "BiasStepTransition");
+  CheckTau(tau_s, "BiasStepTransition");
+  BiasTransition t;
+  const Vec3 w = RevertingShare(gauss_markov_std, initial_std);
+  for (int a = 0; a < 3; ++a) {
+    const double sigma = gauss_markov_std(a);
+    CheckSigma(sigma, "BiasStepTransition");
+    double var = RandomWalkDiscreteVariance(random_walk_density(a), dt_s);
+    if (std::isfinite(tau_s) && sigma > 0.0) {
+      if (w(a) > 0.0) {
+        const double x = -w(a) * dt_s / tau_s;
+        t.phi(a) = std::exp(x);
+        var += -(sigma * sigma / w(a)) * std::expm1(2.0 * x);
+      } else {
+        var += GaussMarkovDrivingDensity(sigma, tau_s) * dt_s;
+      }
+    }
+    t.variance(a) = var;
+  }
+  return t;
 }
 
 ImuNoise NoiseFromModel(const ImuErrorModel& model) {

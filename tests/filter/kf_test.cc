@@ -637,7 +637,7 @@ TEST(KfTest, TurnOnPlusInRunBiasesAreConsistent) {
 // b(t) = b(0) exp(-w t / tau), w = sigma^2 / max(sigma_0^2, sigma^2) per axis (Phi = 1 + d +
 // d^2 / 2 per step: a relative error of ~ n d^3 / 6, 3e-8 here).
 TEST(KfTest, SensorErrorMeanRevertsWithTheInRunShare) {
-  EXPECT_EQ(RevertingShare(Vec3(1.0, 2.0, 0.0), Vec3(2.0, 1.0, 3.0)), Vec3(0.25, 1.0, 0.0));
+  EXPECT_EQ(imu::RevertingShare(Vec3(1.0, 2.0, 0.0), Vec3(2.0, 1.0, 3.0)), Vec3(0.25, 1.0, 0.0));
   const Truth& truth = WeaveTruth();
   ScenarioSetup setup;
   setup.noise.corr_time_s = 200.0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -93,6 +94,55 @@ TEST(GaussMarkov, DiscretisationComposesOverRandomIntervals) {
     const double v1 = GaussMarkovDiscreteVariance(sigma, tau, dt1);
     EXPECT_NEAR(v1, integral, 1e-7 * v1);
   }
+}
+
+// The estimators' bias model: the plain Gauss-Markov step where the prior std does not exceed
+// sigma; the stationary variance max(sigma_0^2, sigma^2) kept step after step; two steps
+// compose into one; no prior gives the random-walk limit q dt.
+TEST(BiasModel, TransitionClosedFormsAndStationarity) {
+  const double tau = 3600.0, dt = 7.5;
+  const Vec3 sigma(1e-5, 2e-5, 0.0), k(1e-7, 0.0, 3e-7);
+  // sigma_0 <= sigma: w = 1, the Gauss-Markov step plus the random walk.
+  const BiasTransition plain = BiasStepTransition(sigma, Vec3(5e-6, 2e-5, 1.0), k, tau, dt);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_NEAR(plain.phi(a), GaussMarkovPhi(dt, tau), 1e-15);
+    EXPECT_NEAR(plain.variance(a),
+                GaussMarkovDiscreteVariance(sigma(a), tau, dt) +
+                    RandomWalkDiscreteVariance(k(a), dt),
+                1e-12 * plain.variance(a));
+  }
+  EXPECT_EQ(plain.phi(2), 1.0);  // sigma = 0: nothing reverts
+  EXPECT_NEAR(plain.variance(2), k(2) * k(2) * dt, 1e-30);
+  // sigma_0 = 5 sigma: w = 1/25, and the variance max(sigma_0^2, sigma^2) is stationary.
+  const Vec3 sigma0 = 5.0 * sigma;
+  const Vec3 none = Vec3::Zero();
+  const BiasTransition big = BiasStepTransition(sigma, sigma0, none, tau, dt);
+  EXPECT_NEAR(big.phi(0), std::exp(-dt / (25.0 * tau)), 1e-15);
+  for (int a = 0; a < 2; ++a) {
+    double var = sigma0(a) * sigma0(a);
+    for (int step = 0; step < 2000; ++step) var = big.phi(a) * big.phi(a) * var + big.variance(a);
+    EXPECT_NEAR(var, sigma0(a) * sigma0(a), 1e-9 * var);
+  }
+  // Composition: (dt1, dt2) equals dt1 + dt2 (exact for the first-order part; the random walk
+  // added beside it is not, so leave it out here).
+  const BiasTransition t1 = BiasStepTransition(sigma, sigma0, none, tau, 2.0);
+  const BiasTransition t2 = BiasStepTransition(sigma, sigma0, none, tau, 5.5);
+  const BiasTransition t12 = BiasStepTransition(sigma, sigma0, none, tau, 7.5);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(t1.phi(a) * t2.phi(a), t12.phi(a), 1e-15);
+    EXPECT_NEAR(t2.phi(a) * t2.phi(a) * t1.variance(a) + t2.variance(a), t12.variance(a),
+                1e-12 * t12.variance(a) + 1e-40);
+  }
+  // No prior (sigma_0 = infinity): w = 0, a random walk of density q = 2 sigma^2 / tau.
+  const double inf = std::numeric_limits<double>::infinity();
+  const BiasTransition rw = BiasStepTransition(sigma, Vec3::Constant(inf), k, tau, dt);
+  EXPECT_EQ(rw.phi(0), 1.0);
+  EXPECT_NEAR(rw.variance(0), 2.0 * sigma(0) * sigma(0) / tau * dt + k(0) * k(0) * dt, 1e-25);
+  // tau = infinity: a random constant, only the random walk moves it.
+  const BiasTransition constant = BiasStepTransition(sigma, sigma0, k, inf, dt);
+  EXPECT_EQ(constant.phi(0), 1.0);
+  EXPECT_NEAR(constant.variance(0), k(0) * k(0) * dt, 1e-30);
+  EXPECT_THROW(BiasStepTransition(sigma, sigma0, k, tau, -1.0), Error);
 }
 
 TEST(Corruptor, WhiteNoiseIncrementStdIsDensityTimesSqrtDt) {

@@ -151,8 +151,7 @@ struct ProcessNoise {
 };
 // Densities with every share w = 1 (the plain Gauss-Markov model).
 ProcessNoise ProcessNoiseFromImuNoise(const imu::ImuNoise& noise);
-// w = sigma^2 / max(sigma_0^2, sigma^2) per axis; 0 where sigma = 0 (nothing reverts).
-Vec3 RevertingShare(const Vec3& gauss_markov_std, const Vec3& initial_std);
+// The reverting share w is imu::RevertingShare (imu/error_model.h: the estimators' bias model).
 
 // Accumulates dPhi and Qi over one covariance interval and closes it into Phi and Qd.
 // Begin() with the nominal state at t_a, Add() each propagated piece in time order, then

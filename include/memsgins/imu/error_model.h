@@ -85,6 +85,27 @@ Vec3 GaussMarkovDrivingDensity(const Vec3& sigma, double tau_s);
 Vec3 GaussMarkovDiscreteVariance(const Vec3& sigma, double tau_s, double dt_s);
 Vec3 RandomWalkDiscreteVariance(const Vec3& density, double dt_s);
 
+// The estimators' bias model (KF, RTS and the smoother share it). The bias an estimator
+// starts with has std sigma_0 per axis (the turn-on uncertainty of the configuration) of
+// which only the in-run part, a Gauss-Markov process of std sigma and correlation time tau,
+// reverts to zero: the excess of sigma_0 over sigma is a constant of the run. One
+// first-order state carries both: decay rate w / tau with the reverting share
+//   w = sigma^2 / max(sigma_0^2, sigma^2)      (0 where sigma = 0: nothing reverts),
+// and the Gauss-Markov driving density q = 2 sigma^2 / tau, so that its stationary variance
+// q tau / (2 w) = max(sigma_0^2, sigma^2) keeps the turn-on uncertainty instead of pulling it
+// down to sigma^2 within tau. sigma_0 = infinity (no prior) gives w = 0: a random walk of
+// density q. Exact discretisation over dt, per axis:
+//   phi = exp(-w dt / tau),  Var = (sigma^2 / w) (1 - phi^2) + K^2 dt   (w > 0)
+//   phi = 1,                 Var = q dt + K^2 dt                        (w = 0)
+// with K the bias random-walk density. tau = infinity: phi = 1, Var = K^2 dt.
+Vec3 RevertingShare(const Vec3& gauss_markov_std, const Vec3& initial_std);
+struct BiasTransition {
+  Vec3 phi = Vec3::Ones();
+  Vec3 variance = Vec3::Zero();
+};
+BiasTransition BiasStepTransition(const Vec3& gauss_markov_std, const Vec3& initial_std,
+                                  const Vec3& random_walk_density, double tau_s, double dt_s);
+
 // The stochastic numbers of a model for the estimators: arw = gyro.white_noise,
 // vrw = accel.white_noise, *_bias_std = bias_instability, *_scale_std = scale_factor_std,
 // *_bias_rw = bias_random_walk. ImuNoise holds one correlation time, so the gyro and
