@@ -389,4 +389,65 @@ PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference
   return Render(png, sc, script);
 }
 
+PlotResult PlotAneesOverTime(const std::string& png, const std::vector<NamedSeries>& position,
+                             const std::vector<NamedSeries>& attitude, double band_lo,
+                             double band_hi, const std::vector<TimeWindow>& outages_from_start) {
+  Scratch sc(png);
+  bool any = false;
+  auto panel = [&](const std::vector<NamedSeries>& series, const std::string& prefix,
+                   const std::string& what) {
+    std::string plot = fmt::format("plot {} lc rgb '#888888' dt 2 t '95 % band', {} lc rgb "
+                                   "'#888888' dt 2 notitle, ",
+                                   band_lo, band_hi);
+    for (size_t k = 0; k < series.size(); ++k) {
+      const std::string file = sc.File(prefix + std::to_string(k) + ".dat");
+      std::ofstream f(file);
+      for (size_t i = 0; i < series[k].x.size(); ++i) {
+        if (!(series[k].y[i] > 0.0)) continue;
+        f << series[k].x[i] << " " << series[k].y[i] << "\n";
+        any = true;
+      }
+      plot += Quote(file) + fmt::format(" u 1:2 w l lw 1.5 lc rgb '{}' t {}, ", Colour(k + 1),
+                                        Quote(series[k].name));
+    }
+    plot.resize(plot.size() - 2);
+    return "set title " + Quote("ANEES of " + what + " over the runs (3 dof; 3 is consistent)") +
+           "\nset ylabel 'ANEES'\nset logscale y\n" + plot + "\n";
+  };
+  const std::string rects = OutageRects(outages_from_start, 0.0);
+  const std::string script = "set multiplot layout 2,1\nset xlabel 'time from start [s]'\n" +
+                             rects + panel(position, "pos", "position") + rects +
+                             panel(attitude, "att", "attitude") + "unset multiplot\n";
+  if (!any) return PlotResult{false, png, "no ANEES series"};
+  return Render(png, sc, script);
+}
+
+PlotResult PlotDriftDistribution(const std::string& png, const std::vector<std::string>& names,
+                                 const std::vector<std::vector<double>>& drifts_m) {
+  Scratch sc(png);
+  std::string plot = "plot ";
+  bool any = false;
+  for (size_t k = 0; k < names.size() && k < drifts_m.size(); ++k) {
+    std::vector<double> d = drifts_m[k];
+    std::sort(d.begin(), d.end());
+    if (d.empty()) continue;
+    any = true;
+    const std::string file = sc.File("cdf" + std::to_string(k) + ".dat");
+    std::ofstream f(file);
+    for (size_t i = 0; i < d.size(); ++i) {
+      f << std::max(d[i], 1e-4) << " " << (i + 1.0) / d.size() << "\n";
+    }
+    plot += Quote(file) + fmt::format(" u 1:2 w steps lw 2 lc rgb '{}' t {}, ", Colour(k + 1),
+                                      Quote(names[k]));
+  }
+  if (!any) return PlotResult{false, png, "no outages"};
+  plot.resize(plot.size() - 2);
+  const std::string script =
+      "set title 'Maximum horizontal error inside each GNSS outage, every run and outage'\n"
+      "set logscale x\nset xlabel 'max horizontal error in the outage [m]'\n"
+      "set ylabel 'fraction of outages'\nset yrange [0:1]\nset key inside left top\n" +
+      plot + "\n";
+  return Render(png, sc, script, 1000, 650);
+}
+
 }  // namespace memsgins::eval

@@ -63,4 +63,20 @@ PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference
                            const std::vector<PlotSolution>& others,
                            const std::vector<TimeWindow>& outages);
 
+// Monte Carlo figures. A named series of (x, y) points.
+struct NamedSeries {
+  std::string name;
+  std::vector<double> x, y;
+};
+// ANEES of position (top) and attitude (bottom) against time from the start [s], one line per
+// estimator, with the 95 % chi-square band [band_lo, band_hi] and the outages (seconds from
+// the start) shaded; log y.
+PlotResult PlotAneesOverTime(const std::string& png, const std::vector<NamedSeries>& position,
+                             const std::vector<NamedSeries>& attitude, double band_lo,
+                             double band_hi, const std::vector<TimeWindow>& outages_from_start);
+// Empirical cumulative distribution of the per-outage maximum horizontal error of each
+// estimator over every run and outage (log x).
+PlotResult PlotDriftDistribution(const std::string& png, const std::vector<std::string>& names,
+                                 const std::vector<std::vector<double>>& drifts_m);
+
 }  // namespace memsgins::eval
