@@ -49,21 +49,30 @@ enum class CovarianceMethod {
 };
 
 // Land-vehicle constraints (factors.h has the equations). All off by default.
-//  - Zero velocity (ZUPT): v_e = 0 at every node inside a still interval, std per ECEF axis.
+//  - Zero velocity (ZUPT): v_e = 0 at every node inside a still interval, std per ECEF axis,
+//    and between the nodes every zero_velocity_interval_s (ZeroVelocityIntervalFactor), so
+//    that a stop carries the information of the KF's updates at that interval.
 //  - Zero angular rate (ZARU): R_eb unchanged between consecutive nodes of one still
 //    interval (the attitude change is the Earth's rotation only), std on the mean rate.
 //  - Still intervals: SmootherInput::still_intervals when given (e.g. the pipeline's
 //    ins::DetectStill), else detected inside Smooth with ins::DetectStill and the options
-//    below on the IMU less the initial guess's biases (so give the guess the KF's biases).
+//    below on the IMU less the initial guess's biases (so give the guess the KF's biases),
+//    the detector's bias prior widened by the node prior's bias std.
 //    Either way each interval is shrunk by still_margin_s at both ends (a gentle start is
 //    seen by the IMU only once the vehicle moves: the detection may run a few tenths of a
 //    second into the motion), and the shrunk interval gets nodes at its start and end.
 //  - Non-holonomic constraint (NHC): at every node without a ZUPT, the constraint point's
-//    velocity in the vehicle frame has zero lateral (y) and vertical (z) components.
-//  - Odometer: at every node without a ZUPT, the constraint point's forward speed equals
-//    (1 + s) times the wheel speed (ImuSample::odometer_mps averaged over the records ending
-//    within +-measurement_window_s / 2 of the node), s a scale-factor error estimated with a
-//    prior N(odometer_scale, odometer_scale_std^2).
+//    velocity in the vehicle frame has zero lateral (y) and vertical (z) components; and
+//    between the nodes every nhc_interval_s (0: nodes only), outside the ZUPT intervals,
+//    through the preintegration from the node before (factors.h NonHolonomicIntervalFactor).
+//    Measured at the nodes only, a 1 Hz node rate would carry a tenth of the information of
+//    the KF's 10 Hz updates with the same std (session measurements: the smoother's outage
+//    drift with NHC 1.5x that of RTS; with the interval factors the two agree).
+//  - Odometer: at every node without a ZUPT (and between the nodes every
+//    odometer_interval_s, as for NHC), the constraint point's forward speed equals (1 + s)
+//    times the wheel speed (ImuSample::odometer_mps averaged over the records ending within
+//    +-measurement_window_s / 2 of the time), s a scale-factor error estimated with a prior
+//    N(odometer_scale, odometer_scale_std^2).
 //  - Mounting: R_vb from mounting_rpy_rad (IMU -> vehicle, ZYX roll, pitch, yaw), held fixed
 //    or estimated (one block for the whole mission, prior N(mounting_rpy_rad,
 //    mounting_std_rad^2)). Forward motion makes pitch and yaw observable; roll is not (it
@@ -77,6 +86,7 @@ enum class CovarianceMethod {
 struct VehicleConstraints {
   bool zero_velocity = false;
   double zero_velocity_std_mps = 0.01;
+  double zero_velocity_interval_s = 0.1;  // also between the nodes every this (0: nodes only)
   bool zero_angular_rate = false;
   double zero_angular_rate_std_rad_per_s = 1e-4;  // 20 deg/h
   ins::StillDetectorOptions still_detector;
@@ -85,9 +95,11 @@ struct VehicleConstraints {
   bool non_holonomic = false;
   double nhc_lateral_std_mps = 0.1;
   double nhc_vertical_std_mps = 0.1;
+  double nhc_interval_s = 0.1;  // one NHC measurement per this interval (see above)
 
   bool odometer = false;
   double odometer_std_mps = 0.1;
+  double odometer_interval_s = 0.1;  // likewise for the odometer
   double odometer_scale = 0.0;  // initial value and prior mean of s [-]
   double odometer_scale_std = 0.05;
   bool estimate_odometer_scale = true;  // false: s held at odometer_scale
@@ -107,10 +119,12 @@ struct SmootherOptions {
   // Models.
   bool earth_rotation = true;   // Earth rate and Coriolis in the IMU factors and the output
   bool coning_sculling = true;  // two-sample terms of ins::CompensateConingSculling
-  // Floors on the bias driving densities, so a bias with no modelled drift keeps a finite
-  // weight [rad/s/sqrt(s)], [m/s^2/sqrt(s)].
-  double min_gyro_bias_rw = 1e-7;
-  double min_accel_bias_rw = 1e-6;
+  // Floors on the bias driving densities, so a bias with no modelled drift (tau = infinity
+  // and no random walk) keeps a finite weight [rad/s/sqrt(s)], [m/s^2/sqrt(s)]. They sit below
+  // the drift of every grade preset (a navigation-grade gyro's 0.003 deg/h over tau = 1 h
+  // drives its bias with 3.4e-10 rad/s/sqrt(s)) so that they never loosen a modelled bias.
+  double min_gyro_bias_rw = 1e-11;
+  double min_accel_bias_rw = 1e-9;
   // GNSS robust loss, its scale in whitened units (sigmas).
   RobustLoss gnss_loss = RobustLoss::kNone;
   double gnss_loss_scale = 3.0;
@@ -204,8 +218,11 @@ struct SmootherResult {
   std::vector<ins::StillInterval> still_intervals;  // as used (given or detected, shrunk)
   int num_zero_velocity = 0;                        // ZUPT factors (nodes)
   int num_zero_angular_rate = 0;                    // ZARU factors (node pairs)
-  int num_nhc = 0;
+  int num_nhc = 0;                     // at nodes
   int num_odometer = 0;
+  int num_zero_velocity_between_nodes = 0;  // interval factors (VehicleConstraints)
+  int num_nhc_between_nodes = 0;
+  int num_odometer_between_nodes = 0;
   Vec3 mounting_rpy_rad = Vec3::Zero();              // estimated, or the configured value
   Vec3 mounting_rpy_std_rad = Vec3::Constant(kNaN);  // NaN unless estimated with covariance
   double odometer_scale = 0.0;
