@@ -33,6 +33,15 @@ GlobalFlags& Flags() {
   return f;
 }
 
+// --vehicle car | none for any configuration kind (io::ApplyVehiclePreset).
+void AddVehicleOption(CLI::App* sub, std::string* vehicle) {
+  sub->add_option("--vehicle", *vehicle,
+                  "land-vehicle constraints: 'car' = zero-velocity and zero-rate updates in "
+                  "detected stops, non-holonomic constraint, mounting pitch/yaw estimated; "
+                  "'none' = all off (default: as configured)")
+      ->check(CLI::IsMember({"car", "none"}));
+}
+
 void AddFilter(CLI::App& app) {
   auto args = std::make_shared<pipeline::FilterArgs>();
   CLI::App* sub = app.add_subcommand(
@@ -41,6 +50,7 @@ void AddFilter(CLI::App& app) {
   sub->add_option("config", args->config_path, "configuration file (YAML)")->required();
   sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
   sub->add_flag("--rts", args->rts, "also run the RTS backward pass (writes rts.*)");
+  AddVehicleOption(sub, &args->vehicle);
   Runners()["filter"] = [args] { return pipeline::RunFilterCommand(*args); };
 }
 
@@ -51,6 +61,7 @@ void AddSmooth(CLI::App& app) {
                 "initialised from the KF/RTS");
   sub->add_option("config", args->config_path, "configuration file (YAML)")->required();
   sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
+  AddVehicleOption(sub, &args->vehicle);
   Runners()["smooth"] = [args] { return pipeline::RunSmoothCommand(*args); };
 }
 
@@ -61,6 +72,7 @@ void AddCompare(CLI::App& app) {
                  "and report.md with figures");
   sub->add_option("config", args->config_path, "configuration file (YAML)")->required();
   sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
+  AddVehicleOption(sub, &args->vehicle);
   Runners()["compare"] = [args] { return pipeline::RunCompareCommand(*args); };
 }
 
@@ -109,6 +121,7 @@ void AddMonteCarlo(CLI::App& app) {
                   "run only this index and write its JSON (a job-array task)");
   sub->add_flag("--aggregate", args->aggregate_only, "only aggregate the runs already in OUT/runs");
   sub->add_flag("!--no-smoother", args->smoother, "KF and RTS only");
+  AddVehicleOption(sub, &args->vehicle);
   Runners()["montecarlo"] = [args] { return pipeline::RunMonteCarloCommand(*args); };
 }
 

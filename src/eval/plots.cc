@@ -47,15 +47,21 @@ const char* Colour(size_t i) {
   return kColours[i % 6];
 }
 
-std::string OutageRects(const std::vector<TimeWindow>& outages, double t0) {
+std::string OutageRects(const std::vector<TimeWindow>& outages, double t0,
+                        const char* colour = "#e8e8e8") {
   std::string s;
   for (const TimeWindow& w : outages) {
     s += fmt::format(
-        "set object rect from {:.3f}, graph 0 to {:.3f}, graph 1 fc rgb '#e8e8e8' fs solid 1.0 "
+        "set object rect from {:.3f}, graph 0 to {:.3f}, graph 1 fc rgb '{}' fs solid 1.0 "
         "noborder behind\n",
-        w.start_s - t0, w.end_s - t0);
+        w.start_s - t0, w.end_s - t0, colour);
   }
   return s;
+}
+
+// Still intervals (ZUPT) shaded green, over the outages' grey where both apply.
+std::string StillRects(const std::vector<TimeWindow>& still, double t0) {
+  return OutageRects(still, t0, "#cdebc5");
 }
 
 PlotResult Render(const std::string& png, const Scratch& scratch, const std::string& script,
@@ -238,7 +244,8 @@ PlotResult PlotErrors(const std::string& png, const PlotSolution& s,
 }
 
 PlotResult PlotHorizontalErrors(const std::string& png, const std::vector<PlotSolution>& sols,
-                                const std::vector<TimeWindow>& outages) {
+                                const std::vector<TimeWindow>& outages,
+                                const std::vector<TimeWindow>& still) {
   Scratch sc(png);
   double t0 = 0.0;
   bool any = false;
@@ -263,8 +270,11 @@ PlotResult PlotHorizontalErrors(const std::string& png, const std::vector<PlotSo
     plot += Quote(file) + fmt::format(" w l lw 1.5 lc rgb '{}' t {}, ", Colour(k), Quote(sols[k].name));
   }
   plot.resize(plot.size() - 2);
-  const std::string script = "set title 'Horizontal position error (outages shaded)'\n" +
-                             OutageRects(outages, t0) +
+  const std::string title = still.empty()
+                                ? "Horizontal position error (outages shaded)"
+                                : "Horizontal position error (outages grey, still intervals green)";
+  const std::string script = "set title '" + title + "'\n" + OutageRects(outages, t0) +
+                             StillRects(still, t0) +
                              "set logscale y\nset xlabel 'time from start [s]'\n"
                              "set ylabel 'horizontal error [m]'\n" + plot + "\n";
   return Render(png, sc, script);
@@ -347,7 +357,8 @@ PlotResult PlotBiases(const std::string& png, const std::vector<BiasSeries>& ser
 
 PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference,
                            const std::vector<PlotSolution>& others,
-                           const std::vector<TimeWindow>& outages) {
+                           const std::vector<TimeWindow>& outages,
+                           const std::vector<TimeWindow>& still) {
   Scratch sc(png);
   const ins::Trajectory& ref = *reference.trajectory;
   if (ref.empty()) return PlotResult{false, png, "empty reference"};
@@ -383,7 +394,7 @@ PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference
   plot_v.resize(plot_v.size() - 2);
   const std::string script =
       "set multiplot layout 2,1 title 'Differences between estimators (no truth)'\n" +
-      OutageRects(outages, t0) + "set xlabel 'time from start [s]'\n"
+      OutageRects(outages, t0) + StillRects(still, t0) + "set xlabel 'time from start [s]'\n"
       "set ylabel 'horizontal difference [m]'\n" + plot_h +
       "\nset ylabel 'down difference [m]'\n" + plot_v + "\nunset multiplot\n";
   return Render(png, sc, script);

@@ -310,16 +310,6 @@ bool PositiveFinite(double x) { return x > 0.0 && std::isfinite(x); }
 
 }  // namespace
 
-Mat3 MountingEulerJacobian(const Vec3& a) {
-  const Mat3 Rz = math::DcmFromEuler(Vec3(0.0, 0.0, a.z()));
-  const Mat3 Rzy = math::DcmFromEuler(Vec3(0.0, a.y(), a.z()));
-  Mat3 E;
-  E.col(0) = Rzy.col(0);
-  E.col(1) = Rz.col(1);
-  E.col(2) = Vec3::UnitZ();
-  return E;
-}
-
 Vec3 ConstraintPointVelocity(const Mat3& R_eb, const Vec3& v_e, const Vec3& mounting_rpy,
                              const Vec3& omega_eb_b, const Vec3& lever_arm_b, Mat3* J_delta,
                              Mat3* J_v, Mat3* J_mounting) {
@@ -329,7 +319,7 @@ Vec3 ConstraintPointVelocity(const Mat3& R_eb, const Vec3& v_e, const Vec3& moun
   const Vec3 v_v = R_vb * u;
   if (J_delta != nullptr) *J_delta = R_vb * R_be * Skew(v_e);
   if (J_v != nullptr) *J_v = R_vb * R_be;
-  if (J_mounting != nullptr) *J_mounting = -Skew(v_v) * MountingEulerJacobian(mounting_rpy);
+  if (J_mounting != nullptr) *J_mounting = -Skew(v_v) * math::EulerRateMatrix(mounting_rpy);
   return v_v;
 }
 
@@ -433,6 +423,201 @@ bool OdometerFactor::Evaluate(double const* const* parameters, double* residuals
   if (jacobians[1] != nullptr) Eigen::Map<M13>{jacobians[1]} = inv_std_ * J_v.topRows<1>();
   if (jacobians[2] != nullptr) Eigen::Map<M13>{jacobians[2]} = inv_std_ * J_a.topRows<1>();
   if (jacobians[3] != nullptr) jacobians[3][0] = -inv_std_ * wheel_speed_;
+  return true;
+}
+
+IntervalPoint MakeIntervalPoint(const Preintegration& pre, const Vec3& gravity_e,
+                                const Vec3& omega_e, const Vec3& omega_eb_b) {
+  IntervalPoint p;
+  p.tau_s = pre.dt_s();
+  p.delta_R = pre.delta_R();
+  p.delta_v = pre.delta_v();
+  p.delta_p = pre.delta_p();
+  p.moment1 = pre.moment1();
+  p.J_R_bg = pre.J_R_bg();
+  p.J_V_bg = pre.J_V_bg();
+  p.J_V_ba = pre.J_V_ba();
+  p.gyro_bias_lin = pre.gyro_bias();
+  p.accel_bias_lin = pre.accel_bias();
+  p.gravity_e = gravity_e;
+  p.omega_e = omega_e;
+  p.omega_eb_b = omega_eb_b;
+  return p;
+}
+
+Vec3 IntervalConstraintVelocity(const IntervalPoint& pt, const Vec3& lever_arm_b,
+                                const Mat3& R_i, const Vec3& v_i, const Vec6& b,
+                                const Vec3& mounting_rpy, Mat3* J_delta, Mat3* J_v,
+                                Eigen::Matrix<double, 3, 6>* J_b, Mat3* J_mounting) {
+  const double tau = pt.tau_s;
+  const Vec3 dbg = b.head<3>() - pt.gyro_bias_lin;
+  const Vec3 dba = b.tail<3>() - pt.accel_bias_lin;
+  const Vec3 phi = pt.J_R_bg * dbg;
+  const Mat3 dR_c = math::ExpSO3(phi) * pt.delta_R;
+  const Vec3 dV_c = pt.delta_v + pt.J_V_bg * dbg + pt.J_V_ba * dba;
+  const Mat3 E = math::ExpSO3(-pt.omega_e * tau);  // Exp(-Omega tau)
+  const Mat3 W = Skew(pt.omega_e);
+  const Vec3 y = R_i * dV_c;
+  const Vec3 y2 = R_i * (pt.moment1 + 2.0 * pt.delta_p);
+  const Vec3 c =
+      v_i + pt.gravity_e * tau - 2.0 * tau * (W * v_i) - tau * tau * (W * pt.gravity_e);
+  const Vec3 v_tau = c + y - W * y2;
+  const Vec3 Et_v = E.transpose() * v_tau;
+  const Vec3 z = R_i.transpose() * Et_v;
+  const Vec3 u = dR_c.transpose() * z + pt.omega_eb_b.cross(lever_arm_b);
+  const Mat3 R_vb = math::DcmFromEuler(mounting_rpy);
+  const Vec3 v_v = R_vb * u;
+  const Mat3 A = R_vb * dR_c.transpose() * R_i.transpose();  // R_vb dR_c^T R_i^T
+  if (J_delta != nullptr) {
+    *J_delta = A * (Skew(Et_v) - E.transpose() * Skew(y) + E.transpose() * W * Skew(y2));
+  }
+  if (J_v != nullptr) *J_v = A * E.transpose() * (Mat3::Identity() - 2.0 * tau * W);
+  if (J_b != nullptr) {
+    const Mat3 ER = E.transpose() * R_i;
+    J_b->leftCols<3>() = R_vb * dR_c.transpose() * Skew(z) * math::RightJacobianSO3(-phi) *
+                             pt.J_R_bg +
+                         A * ER * pt.J_V_bg;
+    J_b->rightCols<3>() = A * ER * pt.J_V_ba;
+  }
+  if (J_mounting != nullptr) *J_mounting = -Skew(v_v) * math::EulerRateMatrix(mounting_rpy);
+  return v_v;
+}
+
+namespace {
+
+bool FinitePoint(const IntervalPoint& p) {
+  return std::isfinite(p.tau_s) && p.delta_R.allFinite() && p.delta_v.allFinite() &&
+         p.delta_p.allFinite() && p.moment1.allFinite() &&
+         p.J_R_bg.allFinite() && p.J_V_bg.allFinite() && p.J_V_ba.allFinite() &&
+         p.gyro_bias_lin.allFinite() && p.accel_bias_lin.allFinite() &&
+         p.gravity_e.allFinite() && p.omega_e.allFinite() && p.omega_eb_b.allFinite();
+}
+
+}  // namespace
+
+Vec3 IntervalVelocity(const IntervalPoint& pt, const Mat3& R_i, const Vec3& v_i, const Vec6& b,
+                      Mat3* J_delta, Mat3* J_v, Eigen::Matrix<double, 3, 6>* J_b) {
+  const double tau = pt.tau_s;
+  const Vec3 dbg = b.head<3>() - pt.gyro_bias_lin;
+  const Vec3 dba = b.tail<3>() - pt.accel_bias_lin;
+  const Vec3 y = R_i * (pt.delta_v + pt.J_V_bg * dbg + pt.J_V_ba * dba);
+  const Vec3 y2 = R_i * (pt.moment1 + 2.0 * pt.delta_p);
+  const Mat3 W = Skew(pt.omega_e);
+  if (J_delta != nullptr) *J_delta = -Skew(y) + W * Skew(y2);
+  if (J_v != nullptr) *J_v = Mat3::Identity() - 2.0 * tau * W;
+  if (J_b != nullptr) {
+    J_b->leftCols<3>() = R_i * pt.J_V_bg;
+    J_b->rightCols<3>() = R_i * pt.J_V_ba;
+  }
+  return v_i + pt.gravity_e * tau - 2.0 * tau * (W * v_i) - tau * tau * (W * pt.gravity_e) + y -
+         W * y2;
+}
+
+ZeroVelocityIntervalFactor::ZeroVelocityIntervalFactor(const IntervalPoint& point, double std_mps)
+    : point_(point) {
+  if (!PositiveFinite(std_mps) || !FinitePoint(point)) {
+    throw Error("zero-velocity interval factor: std must be positive, the point finite");
+  }
+  inv_std_ = 1.0 / std_mps;
+}
+
+bool ZeroVelocityIntervalFactor::Evaluate(double const* const* parameters, double* residuals,
+                                          double** jacobians) const {
+  const Mat3 R_i = RotationOf(parameters[0]);
+  const Eigen::Map<const Vec3> v_i(parameters[1]);
+  const Eigen::Map<const Vec6> b(parameters[2]);
+  const bool want = jacobians != nullptr;
+  Mat3 J_d, J_v;
+  Eigen::Matrix<double, 3, 6> J_b;
+  const Vec3 v = IntervalVelocity(point_, R_i, v_i, b, want ? &J_d : nullptr,
+                                  want ? &J_v : nullptr, want ? &J_b : nullptr);
+  Eigen::Map<Vec3>{residuals} = inv_std_ * v;
+  if (!want) return true;
+  if (jacobians[0] != nullptr) WriteQuatJacobian<3>(Mat3(inv_std_ * J_d), parameters[0], jacobians[0]);
+  if (jacobians[1] != nullptr) WriteJacobian<3, 3>(Mat3(inv_std_ * J_v), jacobians[1]);
+  if (jacobians[2] != nullptr) {
+    WriteJacobian<3, 6>(Eigen::Matrix<double, 3, 6>(inv_std_ * J_b), jacobians[2]);
+  }
+  return true;
+}
+
+NonHolonomicIntervalFactor::NonHolonomicIntervalFactor(const IntervalPoint& point,
+                                                       const Vec3& lever_arm_b,
+                                                       double lateral_std_mps,
+                                                       double vertical_std_mps)
+    : point_(point), lever_b_(lever_arm_b) {
+  if (!PositiveFinite(lateral_std_mps) || !PositiveFinite(vertical_std_mps) ||
+      !FinitePoint(point) || !lever_arm_b.allFinite()) {
+    throw Error("non-holonomic interval factor: std must be positive, the point finite");
+  }
+  inv_lat_ = 1.0 / lateral_std_mps;
+  inv_vert_ = 1.0 / vertical_std_mps;
+}
+
+bool NonHolonomicIntervalFactor::Evaluate(double const* const* parameters, double* residuals,
+                                          double** jacobians) const {
+  const Mat3 R_i = RotationOf(parameters[0]);
+  const Eigen::Map<const Vec3> v_i(parameters[1]), a(parameters[3]);
+  const Eigen::Map<const Vec6> b(parameters[2]);
+  const bool want = jacobians != nullptr;
+  Mat3 J_d, J_v, J_a;
+  Eigen::Matrix<double, 3, 6> J_b;
+  const Vec3 v_v = IntervalConstraintVelocity(point_, lever_b_, R_i, v_i, b, a,
+                                              want ? &J_d : nullptr, want ? &J_v : nullptr,
+                                              want ? &J_b : nullptr, want ? &J_a : nullptr);
+  const Eigen::Vector2d w(inv_lat_, inv_vert_);
+  residuals[0] = w[0] * v_v.y();
+  residuals[1] = w[1] * v_v.z();
+  if (!want) return true;
+  using M23 = Eigen::Matrix<double, 2, 3>;
+  if (jacobians[0] != nullptr) {
+    WriteQuatJacobian<2>(M23(w.asDiagonal() * J_d.bottomRows<2>()), parameters[0], jacobians[0]);
+  }
+  if (jacobians[1] != nullptr)
+    WriteJacobian<2, 3>(M23(w.asDiagonal() * J_v.bottomRows<2>()), jacobians[1]);
+  if (jacobians[2] != nullptr) {
+    WriteJacobian<2, 6>(Eigen::Matrix<double, 2, 6>(w.asDiagonal() * J_b.bottomRows<2>()),
+                        jacobians[2]);
+  }
+  if (jacobians[3] != nullptr)
+    WriteJacobian<2, 3>(M23(w.asDiagonal() * J_a.bottomRows<2>()), jacobians[3]);
+  return true;
+}
+
+OdometerIntervalFactor::OdometerIntervalFactor(const IntervalPoint& point, double wheel_speed_mps,
+                                               const Vec3& lever_arm_b, double std_mps)
+    : point_(point), wheel_speed_(wheel_speed_mps), lever_b_(lever_arm_b) {
+  if (!PositiveFinite(std_mps) || !std::isfinite(wheel_speed_mps) || !FinitePoint(point) ||
+      !lever_arm_b.allFinite()) {
+    throw Error("odometer interval factor: std must be positive, speed and point finite");
+  }
+  inv_std_ = 1.0 / std_mps;
+}
+
+bool OdometerIntervalFactor::Evaluate(double const* const* parameters, double* residuals,
+                                      double** jacobians) const {
+  const Mat3 R_i = RotationOf(parameters[0]);
+  const Eigen::Map<const Vec3> v_i(parameters[1]), a(parameters[3]);
+  const Eigen::Map<const Vec6> b(parameters[2]);
+  const double scale = parameters[4][0];
+  const bool want = jacobians != nullptr;
+  Mat3 J_d, J_v, J_a;
+  Eigen::Matrix<double, 3, 6> J_b;
+  const Vec3 v_v = IntervalConstraintVelocity(point_, lever_b_, R_i, v_i, b, a,
+                                              want ? &J_d : nullptr, want ? &J_v : nullptr,
+                                              want ? &J_b : nullptr, want ? &J_a : nullptr);
+  residuals[0] = inv_std_ * (v_v.x() - (1.0 + scale) * wheel_speed_);
+  if (!want) return true;
+  using M13 = Eigen::Matrix<double, 1, 3>;
+  if (jacobians[0] != nullptr) {
+    WriteQuatJacobian<1>(M13(inv_std_ * J_d.topRows<1>()), parameters[0], jacobians[0]);
+  }
+  if (jacobians[1] != nullptr) Eigen::Map<M13>{jacobians[1]} = inv_std_ * J_v.topRows<1>();
+  if (jacobians[2] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 1, 6>>{jacobians[2]} = inv_std_ * J_b.topRows<1>();
+  }
+  if (jacobians[3] != nullptr) Eigen::Map<M13>{jacobians[3]} = inv_std_ * J_a.topRows<1>();
+  if (jacobians[4] != nullptr) jacobians[4][0] = -inv_std_ * wheel_speed_;
   return true;
 }
 

@@ -32,6 +32,7 @@ using math::Quat;
 constexpr double kSameTimeS = 1e-9;
 // A node time this close to an IMU record time is moved onto it (avoids a needless split).
 constexpr double kSnapS = 1e-6;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -157,6 +158,8 @@ void ValidateInput(const SmootherInput& in, const SmootherOptions& opt) {
       (vc.estimate_mounting &&
        !((vc.mounting_std_rad.array() > 0.0).all() && vc.mounting_std_rad.allFinite())) ||
       !(vc.measurement_window_s >= 0.0 && std::isfinite(vc.measurement_window_s)) ||
+      !(vc.nhc_interval_s >= 0.0 && std::isfinite(vc.nhc_interval_s)) ||
+      !(vc.odometer_interval_s >= 0.0 && std::isfinite(vc.odometer_interval_s)) ||
       !(vc.still_margin_s >= 0.0 && std::isfinite(vc.still_margin_s))) {
     throw Error("smoother: vehicle mounting, lever arm, prior std or window not usable");
   }
@@ -538,7 +541,21 @@ std::vector<ins::StillInterval> StillIntervals(const SmootherInput& in, const Sm
     }
     ins::StillDetectorOptions o = vc.still_detector;
     if (!o.llh) o.llh = in.initial_guess.front().state.llh;  // for the gravity magnitude
-    intervals = ins::DetectStill(imu, in.noise, o).intervals;
+    // The detector's bias prior: what the guess's biases may miss, at most the node prior's
+    // bias std (the noise's in-run std on top).
+    imu::ImuNoise noise = in.noise;
+    if (in.use_prior) {
+      auto widen = [](const Vec3& in_run, const Vec3& prior) {
+        Vec3 out = in_run;
+        for (int i = 0; i < 3; ++i) {
+          if (std::isfinite(prior[i])) out[i] = std::hypot(in_run[i], prior[i]);
+        }
+        return out;
+      };
+      noise.gyro_bias_std = widen(noise.gyro_bias_std, in.prior.gyro_bias_std);
+      noise.accel_bias_std = widen(noise.accel_bias_std, in.prior.accel_bias_std);
+    }
+    intervals = ins::DetectStill(imu, noise, o).intervals;
   }
   std::vector<ins::StillInterval> shrunk;
   for (ins::StillInterval iv : intervals) {
@@ -549,8 +566,11 @@ std::vector<ins::StillInterval> StillIntervals(const SmootherInput& in, const Sm
   return shrunk;
 }
 
-// Mean gyro rate [rad/s] and wheel speed [m/s] over the records ending in
-// (t - window/2, t + window/2], or of the record covering t when there is none.
+// Mean gyro rate [rad/s] over the records ending in (t - window/2, t + window/2] (the rate
+// over that span), or of the record covering t when there is none; and the mean wheel speed
+// [m/s] of the records stamped in [t - window/2, t + window/2] (speeds sampled at the record
+// times: a window symmetric about t, so a steady acceleration does not shift the mean), or
+// interpolated to t between the records around it when none is.
 struct NodeRates {
   Vec3 omega_ib_b = Vec3::Zero();
   double wheel_speed_mps = 0.0;
@@ -565,12 +585,10 @@ NodeRates RatesAround(const imu::ImuSeries& imu, double t, double window_s) {
                        [](double x, const imu::ImuSample& s) { return x < s.t_s; }) -
       imu.begin());
   Vec3 dth = Vec3::Zero();
-  double T = 0.0, dist = 0.0;
+  double T = 0.0;
   for (; k < imu.size() && imu[k].t_s <= hi; ++k) {
-    const double dt = dt_of(k);
     dth += imu[k].dtheta_rad;
-    dist += imu[k].odometer_mps * dt;
-    T += dt;
+    T += dt_of(k);
   }
   if (T <= 0.0) {
     k = static_cast<size_t>(
@@ -580,9 +598,31 @@ NodeRates RatesAround(const imu::ImuSeries& imu, double t, double window_s) {
     k = std::min(k, imu.size() - 1);
     T = dt_of(k);
     dth = imu[k].dtheta_rad;
-    dist = imu[k].odometer_mps * T;
   }
-  return NodeRates{dth / T, dist / T};
+  constexpr double kEdge = 1e-9;
+  size_t j = static_cast<size_t>(
+      std::lower_bound(imu.begin(), imu.end(), lo - kEdge,
+                       [](const imu::ImuSample& s, double x) { return s.t_s < x; }) -
+      imu.begin());
+  double speed_sum = 0.0;
+  int count = 0;
+  for (; j < imu.size() && imu[j].t_s <= hi + kEdge; ++j) {
+    speed_sum += imu[j].odometer_mps;
+    ++count;
+  }
+  double speed = 0.0;
+  if (count > 0) {
+    speed = speed_sum / count;
+  } else {
+    const size_t b = std::min(
+        imu.size() - 1,
+        static_cast<size_t>(std::max<long>(1, static_cast<long>(j))));
+    const imu::ImuSample& s0 = imu[b - 1];
+    const imu::ImuSample& s1 = imu[b];
+    const double a = std::clamp((t - s0.t_s) / (s1.t_s - s0.t_s), 0.0, 1.0);
+    speed = (1.0 - a) * s0.odometer_mps + a * s1.odometer_mps;
+  }
+  return NodeRates{dth / T, speed};
 }
 
 }  // namespace
@@ -735,6 +775,76 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
                                nullptr, nb.q, nb.v, mounting, odometer_scale);
       ++result.num_odometer;
       uses_mounting = uses_odometer = true;
+    }
+  }
+  // ZUPT, NHC and odometer between the nodes, every zero_velocity_interval_s / nhc_interval_s /
+  // odometer_interval_s after each node (factors.h, IntervalPoint): the preintegration from
+  // node i stopped there.
+  const double dt_zupt = vc.zero_velocity ? vc.zero_velocity_interval_s : 0.0;
+  const double dt_nhc = vc.non_holonomic ? vc.nhc_interval_s : 0.0;
+  const double dt_odo = vc.odometer ? vc.odometer_interval_s : 0.0;
+  if (dt_zupt > 0.0 || dt_nhc > 0.0 || dt_odo > 0.0) {
+    PreintegrationOptions popt;
+    popt.coning_sculling = options.coning_sculling;
+    const Vec3 omega_e = options.earth_rotation ? earth::EarthRateEcef() : Vec3::Zero();
+    for (size_t i = 0; i + 1 < num_nodes; ++i) {
+      const double T = plan.t[i + 1] - plan.t[i];
+      const Preintegration& full = imu_factors[i]->preintegration();
+      const std::vector<imu::ImuSample>& rec = full.records();
+      const std::vector<double>& dts = full.record_dts();
+      if (rec.size() < 3) continue;
+      NodeBlocks& nb = nodes[i];
+      const Vec3 g_i = earth::GravityEcef(Eigen::Map<const Vec3>(nb.p));
+      const Mat3 R_i = Eigen::Map<const Quat>(nb.q).normalized().toRotationMatrix();
+      Preintegration part(noise, full.gyro_bias(), full.accel_bias(), rec[0], dts[0], popt);
+      double next_zupt = dt_zupt > 0.0 ? dt_zupt : kInfinity;
+      double next_nhc = dt_nhc > 0.0 ? dt_nhc : kInfinity;
+      double next_odo = dt_odo > 0.0 ? dt_odo : kInfinity;
+      for (size_t k = 1; k + 1 < rec.size(); ++k) {
+        part.Integrate(rec[k]);
+        const double tau = part.dt_s();
+        const double tol = 0.5 * dts[k];
+        const bool zupt_due = tau >= next_zupt - tol && T - tau >= 0.5 * dt_zupt;
+        const bool nhc_due = tau >= next_nhc - tol && T - tau >= 0.5 * dt_nhc;
+        const bool odo_due = tau >= next_odo - tol && T - tau >= 0.5 * dt_odo;
+        if (!zupt_due && !nhc_due && !odo_due) continue;
+        while (zupt_due && next_zupt <= tau + tol) next_zupt += dt_zupt;
+        while (nhc_due && next_nhc <= tau + tol) next_nhc += dt_nhc;
+        while (odo_due && next_odo <= tau + tol) next_odo += dt_odo;
+        const double t = plan.t[i] + tau;
+        if (vc.zero_velocity && ins::InStillInterval(result.still_intervals, t)) {
+          if (zupt_due) {
+            const IntervalPoint point =
+                MakeIntervalPoint(part, g_i, omega_e, Vec3::Zero());
+            problem.AddResidualBlock(
+                new ZeroVelocityIntervalFactor(point, vc.zero_velocity_std_mps), nullptr,
+                {nb.q, nb.v, nb.b});
+            ++result.num_zero_velocity_between_nodes;
+          }
+          continue;  // no NHC or odometer with the ZUPT
+        }
+        if (!nhc_due && !odo_due) continue;
+        const NodeRates rates = RatesAround(input.imu, t, vc.measurement_window_s);
+        const Mat3 R_t = R_i * part.delta_R();  // Earth rotation over < T is below 1e-4 rad
+        const Vec3 omega_eb_b =
+            rates.omega_ib_b - full.gyro_bias() - R_t.transpose() * earth::EarthRateEcef();
+        const IntervalPoint point = MakeIntervalPoint(part, g_i, omega_e, omega_eb_b);
+        if (nhc_due) {
+          problem.AddResidualBlock(
+              new NonHolonomicIntervalFactor(point, vc.lever_arm_b, vc.nhc_lateral_std_mps,
+                                             vc.nhc_vertical_std_mps),
+              nullptr, {nb.q, nb.v, nb.b, mounting});
+          ++result.num_nhc_between_nodes;
+          uses_mounting = true;
+        }
+        if (odo_due) {
+          problem.AddResidualBlock(new OdometerIntervalFactor(point, rates.wheel_speed_mps,
+                                                              vc.lever_arm_b, vc.odometer_std_mps),
+                                   nullptr, {nb.q, nb.v, nb.b, mounting, odometer_scale});
+          ++result.num_odometer_between_nodes;
+          uses_mounting = uses_odometer = true;
+        }
+      }
     }
   }
   // Estimated global blocks, in the order of their covariance columns.

@@ -12,6 +12,7 @@
 #include "memsgins/error.h"
 #include "memsgins/imu/units.h"
 #include "memsgins/io/atomic_file.h"
+#include "memsgins/io/gnss_file.h"
 
 namespace memsgins::io {
 namespace {
@@ -35,6 +36,11 @@ Vec3 Map3(const Vec3& v, F f) {
 }
 
 Vec3 DegToRadVec(const Vec3& v) { return Map3(v, imu::DegToRad); }
+// f(*v) when the key was given, else the default (already in SI).
+template <typename F>
+double ConvertOr(const std::optional<double>& v, F f, double default_si) {
+  return v ? f(*v) : default_si;
+}
 Vec3 DegPerHourToRadPerSVec(const Vec3& v) { return Map3(v, imu::DegPerHourToRadPerS); }
 Vec3 MGalToMps2Vec(const Vec3& v) { return Map3(v, imu::MGalToMps2); }
 Vec3 PpmToUnitVec(const Vec3& v) { return Map3(v, imu::PpmToUnit); }
@@ -170,7 +176,8 @@ void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
     c->paths.gnss_ins_sim_dir = input.Required("folder", input.Folder("folder"));
     GnssInsSimSettings& g = c->gnss_ins_sim;
     g.run = static_cast<int>(input.Integer("run", 0, 1000000).value_or(0));
-    g.gnss_std_ned_m = input.Vector("gnss_std_ned_m", Positive(), true).value_or(g.gnss_std_ned_m);
+    g.gnss_std_ned_m = input.Vector("gnss_std_ned_m", Between(kMinGnssStdM, 1e6), true)
+                           .value_or(g.gnss_std_ned_m);
     g.time_offset_s = input.Number("time_offset_s").value_or(0.0);
     return;
   }
@@ -209,6 +216,64 @@ void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
     for (size_t k = 0; k < 6; ++k) g.min_std_m[k + 1] = (*m)[k];
   }
   g.leap_seconds = input.Number("gnss_leap_seconds", Between(0.0, 100.0)).value_or(18.0);
+}
+
+// vehicle: the land-vehicle constraints (docs/CONFIG.md). Returns its odometer section.
+Section& ReadVehicleSection(Document& doc, Section& root, ProcessingConfig* c) {
+  Section& v = doc.Child(root, "vehicle");
+  VehicleSettings& s = c->vehicle;
+  const VehicleSettings d;
+  s.zero_velocity = v.Bool("zupt").value_or(false);
+  s.zero_velocity_std_mps = v.Number("zupt_std_mps", Positive()).value_or(d.zero_velocity_std_mps);
+  s.zero_angular_rate = v.Bool("zero_rate").value_or(false);
+  s.zero_angular_rate_std_rad_per_s =
+      ConvertOr(v.Number("zero_rate_std_deg_per_h", Positive()), imu::DegPerHourToRadPerS,
+                d.zero_angular_rate_std_rad_per_s);
+  s.still_update_interval_s =
+      v.Number("still_interval_s", NonNegative()).value_or(d.still_update_interval_s);
+  s.still_margin_s = v.Number("still_margin_s", NonNegative()).value_or(d.still_margin_s);
+  s.non_holonomic = v.Bool("nhc").value_or(false);
+  s.nhc_lateral_std_mps =
+      v.Number("nhc_lateral_std_mps", Positive()).value_or(d.nhc_lateral_std_mps);
+  s.nhc_vertical_std_mps =
+      v.Number("nhc_vertical_std_mps", Positive()).value_or(d.nhc_vertical_std_mps);
+  s.nhc_interval_s = v.Number("nhc_interval_s", NonNegative()).value_or(d.nhc_interval_s);
+  s.lever_arm_b_m = v.Vector("lever_arm_frd_m").value_or(Vec3::Zero());
+  s.mounting_rpy_rad = DegToRadVec(v.Vector("mounting_rpy_deg").value_or(Vec3::Zero()));
+  if (std::abs(s.mounting_rpy_rad.y()) > imu::DegToRad(60.0)) {
+    v.Fail("mounting_rpy_deg",
+           fmt::format("expected a mounting pitch within +-60 deg (the Euler angles are "
+                       "singular at 90), got {}",
+                       imu::RadToDeg(s.mounting_rpy_rad.y())));
+  }
+  s.estimate_mounting = v.Bool("estimate_mounting").value_or(false);
+  if (auto m = v.Vector("mounting_std_deg", Positive(), true)) s.mounting_std_rad = DegToRadVec(*m);
+
+  Section& odo = doc.Child(v, "odometer");
+  OdometerSettings& o = s.odometer;
+  o.use = odo.Bool("use").value_or(false);
+  o.std_mps = odo.Number("std_mps", Positive()).value_or(o.std_mps);
+  o.interval_s = odo.Number("interval_s", NonNegative()).value_or(o.interval_s);
+  o.scale_std = imu::PpmToUnit(odo.Number("scale_std_ppm", NonNegative()).value_or(0.0));
+
+  Section& det = doc.Child(v, "still_detector");
+  StillDetectorSettings& sd = s.still_detector;
+  const StillDetectorSettings dd;
+  sd.window_s = det.Number("window_s", Between(1e-3, 60.0)).value_or(dd.window_s);
+  Limits p = Between(0.0, 1.0);
+  p.lo_open = p.hi_open = true;
+  sd.false_alarm_probability =
+      det.Number("false_alarm_probability", p).value_or(dd.false_alarm_probability);
+  sd.vibration_accel_mps2 =
+      det.Number("vibration_accel_mps2", NonNegative()).value_or(dd.vibration_accel_mps2);
+  sd.vibration_gyro_rad_per_s = ConvertOr(det.Number("vibration_gyro_deg_per_s", NonNegative()),
+                                          imu::DegToRad, dd.vibration_gyro_rad_per_s);
+  sd.vibration_min_hz =
+      det.Number("vibration_min_hz", Between(0.1, 1000.0)).value_or(dd.vibration_min_hz);
+  sd.min_still_s = det.Number("min_still_s", NonNegative()).value_or(dd.min_still_s);
+  sd.max_speed_mps =
+      det.Number("max_speed_mps", WithInfinity(Positive())).value_or(dd.max_speed_mps);
+  return odo;
 }
 
 void ReadMemsgins(Document& doc, ProcessingConfig* c) {
@@ -392,13 +457,29 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   c->alignment.min_still_s =
       align.Number("min_still_s", Positive()).value_or(c->alignment.min_still_s);
 
-  Section& odo = doc.Child(root, "odometer");
-  OdometerSettings& o = c->odometer;
-  o.use = odo.Bool("use").value_or(false);
-  o.std_mps = odo.Vector("std_mps", Positive(), true).value_or(o.std_mps);
-  o.scale_std = imu::PpmToUnit(odo.Number("scale_std_ppm", NonNegative()).value_or(0.0));
-  o.lever_arm_b_m = odo.Vector("lever_arm_frd_m").value_or(Vec3::Zero());
-  o.mounting_rpy_rad = DegToRadVec(odo.Vector("mounting_rpy_deg").value_or(Vec3::Zero()));
+  // The vehicle section, and the odometer section of configurations written before it
+  // moved into vehicle.odometer.
+  Section* odo = &ReadVehicleSection(doc, root, c);
+  Section& legacy_odo = doc.Child(root, "odometer");
+  if (legacy_odo.present()) {
+    if (odo->present()) {
+      legacy_odo.Fail("use", "expected the odometer in section 'vehicle.odometer' only, got it "
+                             "there and in the top-level 'odometer' section");
+    }
+    OdometerSettings& o = c->vehicle.odometer;
+    o.use = legacy_odo.Bool("use").value_or(false);
+    o.std_mps = legacy_odo.Vector("std_mps", Positive(), true).value_or(Vec3::Constant(0.1)).x();
+    o.scale_std =
+        imu::PpmToUnit(legacy_odo.Number("scale_std_ppm", NonNegative()).value_or(0.0));
+    if (auto l = legacy_odo.Vector("lever_arm_frd_m")) c->vehicle.lever_arm_b_m = *l;
+    if (auto m = legacy_odo.Vector("mounting_rpy_deg")) c->vehicle.mounting_rpy_rad = DegToRadVec(*m);
+    c->warnings.push_back(fmt::format(
+        "{}: the top-level 'odometer' section is read as 'vehicle.odometer' (lever arm and "
+        "mounting as vehicle.lever_arm_frd_m, vehicle.mounting_rpy_deg); SaveConfig writes the "
+        "new form",
+        c->source_path));
+    odo = &legacy_odo;
+  }
 
   // Cross-key rules. A gnss-ins-sim folder brings its GNSS (if the simulation made any).
   const bool files = c->input_format == InputFormat::kFiles;
@@ -409,13 +490,13 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
       c->initial_state->position_source == PositionSource::kFirstGnss && c->paths.gnss.empty()) {
     input.FailMissing("gnss_path");
   }
-  if (c->odometer.use && (c->imu_format || !files)) {
-    odo.Fail("use",
+  if (c->vehicle.odometer.use && (c->imu_format || !files)) {
+    odo->Fail("use",
              "expected an i2Nav IMU file with wheel-speed columns with the odometer in "
              "use, got a generic column IMU file or a gnss-ins-sim folder");
   }
-  if (c->odometer.use && c->imu_columns < 8) {
-    odo.Fail("use", fmt::format("expected input.imu_columns 8 or 9 (wheel-speed columns) with "
+  if (c->vehicle.odometer.use && c->imu_columns < 8) {
+    odo->Fail("use", fmt::format("expected input.imu_columns 8 or 9 (wheel-speed columns) with "
                                 "the odometer in use, got imu_columns {}",
                                 c->imu_columns));
   }
@@ -537,13 +618,22 @@ void ReadObGins(Document& doc, ProcessingConfig* c) {
   c->smoother.earth_rotation = r.Bool("isearth").value_or(true);
   c->lever_arm_b_m = r.Vector("antlever").value_or(Vec3::Zero());
 
-  OdometerSettings& o = c->odometer;
-  o.lever_arm_b_m = r.Vector("odolever").value_or(Vec3::Zero());
-  o.mounting_rpy_rad = DegToRadVec(r.Vector("bodyangle").value_or(Vec3::Zero()));
+  // OB_GINS's odometer is a vehicle-frame velocity measurement: the wheel speed forward and
+  // zero across and up, with the std of each (its `std`): odometer plus NHC here.
+  VehicleSettings& veh = c->vehicle;
+  veh.lever_arm_b_m = r.Vector("odolever").value_or(Vec3::Zero());
+  veh.mounting_rpy_rad = DegToRadVec(r.Vector("bodyangle").value_or(Vec3::Zero()));
   Section& odo = doc.Child(r, "odometer");
+  OdometerSettings& o = veh.odometer;
   o.use = odo.Bool("isuseodo").value_or(false);
-  o.std_mps = odo.Vector("std", Positive(), true).value_or(o.std_mps);
+  const Vec3 odo_std = odo.Vector("std", Positive(), true).value_or(Vec3::Constant(o.std_mps));
+  o.std_mps = odo_std.x();
   o.scale_std = imu::PpmToUnit(odo.Number("srw", nn).value_or(0.0));
+  if (o.use) {
+    veh.non_holonomic = true;
+    veh.nhc_lateral_std_mps = odo_std.y();
+    veh.nhc_vertical_std_mps = odo_std.z();
+  }
   if (o.use && c->imu_columns < 8) {
     odo.Fail("isuseodo", fmt::format("expected imudatalen 8 or 9 (wheel-speed columns) with "
                                      "the odometer in use, got imudatalen {}",
@@ -703,6 +793,28 @@ const char* ToString(OutputFormat f) {
       return "sbet";
   }
   return "?";
+}
+
+std::vector<std::string> VehiclePresetNames() { return {"car", "none"}; }
+
+void ApplyVehiclePreset(const std::string& name, ProcessingConfig* c) {
+  VehicleSettings& v = c->vehicle;
+  if (name == "car") {
+    v.zero_velocity = true;
+    v.zero_angular_rate = true;
+    v.non_holonomic = true;
+    v.estimate_mounting = true;
+  } else if (name == "none") {
+    v.zero_velocity = false;
+    v.zero_angular_rate = false;
+    v.non_holonomic = false;
+    v.estimate_mounting = false;
+    v.odometer.use = false;
+  } else {
+    std::string list;
+    for (const std::string& n : VehiclePresetNames()) list += (list.empty() ? "" : ", ") + n;
+    throw Error(fmt::format("unknown vehicle preset '{}': expected one of {}", name, list));
+  }
 }
 
 ProcessingConfig LoadConfig(const std::string& path) {
@@ -939,13 +1051,38 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   fmt::format_to(out, "  outlier_culling: {}\n", s.outlier_culling);
   fmt::format_to(out, "  sliding_window_nodes: {}\n\n", s.sliding_window_nodes);
 
-  const OdometerSettings& o = c.odometer;
-  fmt::format_to(out, "odometer:\n");
-  fmt::format_to(out, "  use: {}\n", o.use);
-  fmt::format_to(out, "  std_mps: {}\n", Seq(o.std_mps));
-  fmt::format_to(out, "  scale_std_ppm: {}\n", Num(ppm(o.scale_std)));
-  fmt::format_to(out, "  lever_arm_frd_m: {}\n", Seq(o.lever_arm_b_m));
-  fmt::format_to(out, "  mounting_rpy_deg: {}\n\n", Seq(o.mounting_rpy_rad, deg));
+  const VehicleSettings& v = c.vehicle;
+  fmt::format_to(out, "vehicle:\n");
+  fmt::format_to(out, "  zupt: {}\n", v.zero_velocity);
+  fmt::format_to(out, "  zupt_std_mps: {}\n", Num(v.zero_velocity_std_mps));
+  fmt::format_to(out, "  zero_rate: {}\n", v.zero_angular_rate);
+  fmt::format_to(out, "  zero_rate_std_deg_per_h: {}\n",
+                 Num(deg_h(v.zero_angular_rate_std_rad_per_s)));
+  fmt::format_to(out, "  still_interval_s: {}\n", Num(v.still_update_interval_s));
+  fmt::format_to(out, "  still_margin_s: {}\n", Num(v.still_margin_s));
+  fmt::format_to(out, "  nhc: {}\n", v.non_holonomic);
+  fmt::format_to(out, "  nhc_lateral_std_mps: {}\n", Num(v.nhc_lateral_std_mps));
+  fmt::format_to(out, "  nhc_vertical_std_mps: {}\n", Num(v.nhc_vertical_std_mps));
+  fmt::format_to(out, "  nhc_interval_s: {}\n", Num(v.nhc_interval_s));
+  fmt::format_to(out, "  lever_arm_frd_m: {}\n", Seq(v.lever_arm_b_m));
+  fmt::format_to(out, "  mounting_rpy_deg: {}\n", Seq(v.mounting_rpy_rad, deg));
+  fmt::format_to(out, "  estimate_mounting: {}\n", v.estimate_mounting);
+  fmt::format_to(out, "  mounting_std_deg: {}\n", Seq(v.mounting_std_rad, deg));
+  const OdometerSettings& o = v.odometer;
+  fmt::format_to(out, "  odometer:\n");
+  fmt::format_to(out, "    use: {}\n", o.use);
+  fmt::format_to(out, "    std_mps: {}\n", Num(o.std_mps));
+  fmt::format_to(out, "    interval_s: {}\n", Num(o.interval_s));
+  fmt::format_to(out, "    scale_std_ppm: {}\n", Num(ppm(o.scale_std)));
+  const StillDetectorSettings& sd = v.still_detector;
+  fmt::format_to(out, "  still_detector:\n");
+  fmt::format_to(out, "    window_s: {}\n", Num(sd.window_s));
+  fmt::format_to(out, "    false_alarm_probability: {}\n", Num(sd.false_alarm_probability));
+  fmt::format_to(out, "    vibration_accel_mps2: {}\n", Num(sd.vibration_accel_mps2));
+  fmt::format_to(out, "    vibration_gyro_deg_per_s: {}\n", Num(deg(sd.vibration_gyro_rad_per_s)));
+  fmt::format_to(out, "    vibration_min_hz: {}\n", Num(sd.vibration_min_hz));
+  fmt::format_to(out, "    min_still_s: {}\n", Num(sd.min_still_s));
+  fmt::format_to(out, "    max_speed_mps: {}\n\n", Num(sd.max_speed_mps));
 
   fmt::format_to(out, "alignment:\n");
   fmt::format_to(out, "  min_gnss_speed_mps: {}\n", Num(c.alignment.min_gnss_speed_mps));

@@ -77,6 +77,12 @@ ins::GnssSeries ReadGnssFile(const std::string& path, const GnssReadOptions& opt
                          fmt::format("expected a position std > 0 m in column {} ({}), got {}",
                                      k + 1, names[static_cast<size_t>(k)], v[k]));
       }
+      if (v[k] < kMinGnssStdM) {
+        throw InputError(path, lines.line_number(),
+                         fmt::format("expected a position std >= {} m (0.1 mm) in column {} "
+                                     "({}), got {}: no GNSS fix is that precise",
+                                     kMinGnssStdM, k + 1, names[static_cast<size_t>(k)], v[k]));
+      }
     }
     if (t < options.start_s) continue;
     if (t > options.end_s) break;

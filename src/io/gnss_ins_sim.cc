@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "memsgins/error.h"
+#include "memsgins/io/gnss_file.h"
 #include "memsgins/imu/units.h"
 #include "memsgins/math/so3.h"
 #include "text_reader.h"
@@ -146,8 +147,10 @@ GnssInsSimData ReadGnssInsSimFolder(const std::string& folder, const GnssInsSimR
                      fmt::format("expected a nominal IMU rate > 0 Hz (input.imu_rate_hz), got {}",
                                  o.nominal_rate_hz));
   }
-  if (!(o.gnss_std_ned_m.minCoeff() > 0.0)) {
-    throw InputError(folder, 0, "expected a GNSS std > 0 m for the gnss-ins-sim fixes");
+  if (!(o.gnss_std_ned_m.minCoeff() >= kMinGnssStdM)) {
+    throw InputError(folder, 0,
+                     fmt::format("expected a GNSS std >= {} m for the gnss-ins-sim fixes, got {}",
+                                 kMinGnssStdM, o.gnss_std_ned_m.minCoeff()));
   }
   auto file = [&](const std::string& name) { return (fs::path(folder) / name).string(); };
   const std::string run = std::to_string(o.run);

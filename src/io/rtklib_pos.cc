@@ -9,6 +9,7 @@
 
 #include "memsgins/earth/earth.h"
 #include "memsgins/error.h"
+#include "memsgins/io/gnss_file.h"
 #include "memsgins/io/gps_time.h"
 #include "memsgins/math/so3.h"
 #include "text_reader.h"
@@ -356,10 +357,12 @@ RtklibData ReadRtklibPos(const std::string& path, const RtklibReadOptions& optio
     const double floor_m = options.min_std_m[qi];
     sd = sd.cwiseMax(floor_m);
     for (int k = 0; k < 3; ++k) {
-      if (!(sd[k] > 0.0) || !std::isfinite(sd[k])) {
+      if (!(sd[k] >= kMinGnssStdM) || !std::isfinite(sd[k])) {
         fail(
-            fmt::format("expected a position std > 0 m in field {}, got {} (set "
+            fmt::format("expected a position std {} in field {}, got {} (set "
                         "input.gnss_min_std_m to give such epochs a std)",
+                        sd[k] > 0.0 ? fmt::format(">= {} m (0.1 mm)", kMinGnssStdM)
+                                    : std::string("> 0 m"),
                         l.sd[k] + 1, sd[k]));
       }
     }

@@ -121,6 +121,16 @@ Vec3 EulerFromDcm(const Mat3& R) {
   return Vec3(roll, pitch, yaw);
 }
 
+Mat3 EulerRateMatrix(const Vec3& rpy) {
+  const double cp = std::cos(rpy.y()), sp = std::sin(rpy.y());
+  const double cy = std::cos(rpy.z()), sy = std::sin(rpy.z());
+  Mat3 E;
+  E.col(0) = Vec3(cy * cp, sy * cp, -sp);  // Rz(yaw) Ry(pitch) e_x
+  E.col(1) = Vec3(-sy, cy, 0.0);           // Rz(yaw) e_y
+  E.col(2) = Vec3::UnitZ();
+  return E;
+}
+
 Vec3 EulerFromQuat(const Quat& q) { return EulerFromDcm(q.normalized().toRotationMatrix()); }
 
 Quat Canonical(const Quat& q) {

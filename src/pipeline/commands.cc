@@ -10,9 +10,17 @@
 
 namespace memsgins::pipeline {
 
-io::ProcessingConfig LoadConfigFor(const std::string& config_path, const std::string& out_dir) {
+io::ProcessingConfig LoadConfigFor(const std::string& config_path, const std::string& out_dir,
+                                   const std::string& vehicle) {
   io::ProcessingConfig c = io::LoadConfig(config_path);
   for (const std::string& w : c.warnings) Log::Get().Warn("{}", w);
+  if (!vehicle.empty()) {
+    try {
+      io::ApplyVehiclePreset(vehicle, &c);
+    } catch (const Error& e) {
+      throw Error(std::string("--vehicle: ") + e.what());
+    }
+  }
   if (!out_dir.empty()) c.paths.output_dir = out_dir;
   if (c.paths.output_dir.empty()) {
     throw Error(config_path + ": no output folder: give --out DIR or set it in the configuration");
@@ -52,10 +60,39 @@ std::string FormatTable(const std::vector<const Solution*>& sols,
   return t;
 }
 
+void WriteVehicleOutputs(const JobData& data, const std::vector<const Solution*>& solutions) {
+  const io::VehicleSettings& v = data.config.vehicle;
+  if (!v.Any()) return;
+  Log& log = Log::Get();
+  const std::string& dir = data.config.paths.output_dir;
+  if (v.Still()) {
+    const std::string path = (std::filesystem::path(dir) / "still_intervals.txt").string();
+    WriteStillIntervals(path, data.still_intervals);
+    log.Info("still intervals: {}, {:.1f} s in all ({})", data.still_intervals.size(),
+             ins::TotalStillDuration(data.still_intervals), path);
+  }
+  for (const Solution* s : solutions) {
+    if (!s->diagnostics.contains("vehicle")) continue;
+    const nlohmann::json& j = s->diagnostics["vehicle"];
+    std::string line = fmt::format("{}: vehicle mounting roll/pitch/yaw {:.3f} {:.3f} {:.3f} deg",
+                                   s->name, j["mounting_rpy_deg"][0].get<double>(),
+                                   j["mounting_rpy_deg"][1].get<double>(),
+                                   j["mounting_rpy_deg"][2].get<double>());
+    if (j.contains("mounting_std_deg")) {
+      line += fmt::format(" (std pitch {:.3f}, yaw {:.3f})", j["mounting_std_deg"][1].get<double>(),
+                          j["mounting_std_deg"][2].get<double>());
+    }
+    if (j.contains("odometer_scale_ppm")) {
+      line += fmt::format(", odometer scale {:.0f} ppm", j["odometer_scale_ppm"].get<double>());
+    }
+    log.Info("{}", line);
+  }
+}
+
 int RunFilterCommand(const FilterArgs& args) {
   Log& log = Log::Get();
   const auto t0 = std::chrono::steady_clock::now();
-  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir);
+  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
   const JobData data = LoadJob(cfg);
   log.Info("memsgins filter: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} outages",
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
@@ -67,6 +104,7 @@ int RunFilterCommand(const FilterArgs& args) {
 
   std::vector<const Solution*> sols = {&f.kf};
   if (f.rts) sols.push_back(&*f.rts);
+  WriteVehicleOutputs(data, sols);
   std::vector<std::optional<Score>> scores;
   nlohmann::json summary;
   summary["config"] = args.config_path;
@@ -74,6 +112,7 @@ int RunFilterCommand(const FilterArgs& args) {
   summary["mode"] = io::ToString(cfg.filter.mode);
   summary["imu_records"] = data.imu.size();
   summary["gnss_used"] = data.gnss.size();
+  summary["vehicle"] = VehicleJson(data);
   for (const Solution* s : sols) {
     scores.push_back(ScoreSolution(*s, data));
     nlohmann::json e = s->diagnostics;
@@ -83,7 +122,9 @@ int RunFilterCommand(const FilterArgs& args) {
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["total_seconds"] = total;
-  if (!data.truth.empty()) WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
+  if (!data.truth.empty() || cfg.vehicle.Any()) {
+    WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
+  }
   log.Info("{}", FormatTable(sols, scores));
   const auto& g = f.kf.diagnostics["gnss"];
   log.Info("GNSS: {} used, {} rejected by the gate; outputs in {} ({:.2f} s in all)",
@@ -112,7 +153,7 @@ const Solution& InitialGuessFor(const io::ProcessingConfig& cfg, const FilterOut
 int RunSmoothCommand(const SmoothArgs& args) {
   Log& log = Log::Get();
   const auto t0 = std::chrono::steady_clock::now();
-  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir);
+  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
   const JobData data = LoadJob(cfg);
   log.Info("memsgins smooth: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used",
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
@@ -122,11 +163,13 @@ int RunSmoothCommand(const SmoothArgs& args) {
   Solution fg = RunSmoother(data, InitialGuessFor(cfg, f));
   const std::string& dir = cfg.paths.output_dir;
   WriteSolution(fg, dir, data);
+  WriteVehicleOutputs(data, {&fg});
   const std::optional<Score> sc = ScoreSolution(fg, data);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!data.truth.empty()) {
+  if (!data.truth.empty() || cfg.vehicle.Any()) {
     nlohmann::json summary;
     summary["config"] = args.config_path;
+    summary["vehicle"] = VehicleJson(data);
     summary["estimators"]["fg"] = EstimatorJson(fg, sc);
     summary["initial_guess"] = InitialGuessFor(cfg, f).name;
     summary["total_seconds"] = total;

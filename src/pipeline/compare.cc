@@ -64,7 +64,7 @@ eval::BiasSeries ToBiasSeries(const std::string& name, const std::vector<io::Imu
 int RunCompareCommand(const CompareArgs& args) {
   Log& log = Log::Get();
   const auto t0 = std::chrono::steady_clock::now();
-  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir);
+  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
   const JobData data = LoadJob(cfg);
   const std::string& dir = cfg.paths.output_dir;
   log.Info("memsgins compare: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} "
@@ -91,6 +91,7 @@ int RunCompareCommand(const CompareArgs& args) {
 
   std::vector<const Solution*> sols = {&f.kf, &*f.rts};
   if (fg) sols.push_back(&*fg);
+  WriteVehicleOutputs(data, sols);
   std::vector<std::optional<Score>> scores;
   nlohmann::json doc;
   doc["config"] = args.config_path;
@@ -98,6 +99,7 @@ int RunCompareCommand(const CompareArgs& args) {
   doc["imu_records"] = data.imu.size();
   doc["duration_s"] = data.imu.back().t_s - data.imu.front().t_s;
   doc["gnss_used"] = data.gnss.size();
+  doc["vehicle"] = VehicleJson(data);
   doc["outages"] = nlohmann::json::array();
   for (const auto& w : data.outages) doc["outages"].push_back({w.start_s, w.end_s});
   if (!fg_failure.empty()) doc["smoother_failure"] = fg_failure;
@@ -120,9 +122,14 @@ int RunCompareCommand(const CompareArgs& args) {
   const auto png = [&](const std::string& n) { return (fs::path(dir) / n).string(); };
   fig("Trajectory with the GNSS outages marked",
       eval::PlotTrajectory(png("trajectory.png"), data.truth, ps, data.gnss, data.outages));
+  std::vector<eval::TimeWindow> still;
+  for (const ins::StillInterval& w : data.still_intervals) {
+    still.push_back(eval::TimeWindow{w.t_start_s, w.t_end_s});
+  }
   if (!data.truth.empty()) {
-    fig("Horizontal error of each estimator",
-        eval::PlotHorizontalErrors(png("horizontal_error.png"), ps, data.outages));
+    fig(still.empty() ? "Horizontal error of each estimator"
+                      : "Horizontal error of each estimator (still intervals green)",
+        eval::PlotHorizontalErrors(png("horizontal_error.png"), ps, data.outages, still));
     for (const auto& p : ps) {
       fig(p.name + ": errors with their +-3 sigma envelope",
           eval::PlotErrors(png("errors_" + p.name + ".png"), p, data.outages));
@@ -140,7 +147,7 @@ int RunCompareCommand(const CompareArgs& args) {
   } else if (sols.size() > 1) {
     std::vector<eval::PlotSolution> others(ps.begin(), ps.end() - 1);
     fig("Differences to the smoother (no truth), with the smoother's 3 sigma",
-        eval::PlotDifferences(png("differences.png"), ps.back(), others, data.outages));
+        eval::PlotDifferences(png("differences.png"), ps.back(), others, data.outages, still));
   }
   {
     std::vector<eval::BiasSeries> bs;
@@ -166,6 +173,30 @@ int RunCompareCommand(const CompareArgs& args) {
   md += data.truth.empty() ? "No truth is given: the figures show the estimators' differences and "
                              "std.\n\n"
                            : "Errors against the truth `" + cfg.paths.truth_nav + "`.\n\n";
+  if (cfg.vehicle.Any()) {
+    const io::VehicleSettings& v = cfg.vehicle;
+    std::string on;
+    for (const auto& [flag, name] : {std::pair<bool, const char*>{v.zero_velocity, "ZUPT"},
+                                     {v.zero_angular_rate, "zero rate"},
+                                     {v.non_holonomic, "NHC"},
+                                     {v.odometer.use, "odometer"}}) {
+      if (flag) on += (on.empty() ? "" : ", ") + std::string(name);
+    }
+    md += fmt::format("Land-vehicle constraints: {}{}.", on,
+                      v.estimate_mounting ? "; mounting pitch and yaw estimated" : "");
+    if (v.Still()) {
+      md += fmt::format(" {} still intervals, {:.1f} s in all (`still_intervals.txt`).",
+                        data.still_intervals.size(), ins::TotalStillDuration(data.still_intervals));
+    }
+    md += "\n\n| estimator | mounting roll / pitch / yaw [deg] |\n|---|---|\n";
+    for (const Solution* s : sols) {
+      if (!s->diagnostics.contains("vehicle")) continue;
+      const nlohmann::json& m = s->diagnostics["vehicle"]["mounting_rpy_deg"];
+      md += fmt::format("| {} | {:.3f} / {:.3f} / {:.3f} |\n", s->name, m[0].get<double>(),
+                        m[1].get<double>(), m[2].get<double>());
+    }
+    md += "\n";
+  }
   md += MarkdownTable(sols, scores);
   md += "\nOutage drift: the RMS over the GNSS outages of the maximum horizontal error inside "
         "each outage. NEES: average normalised error squared of position and attitude (3 dof "

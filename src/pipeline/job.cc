@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "memsgins/earth/earth.h"
 #include "memsgins/error.h"
 #include "memsgins/filter/kf.h"
@@ -68,8 +70,11 @@ JobData LoadJob(const io::ProcessingConfig& config) {
   return PrepareJob(config, std::move(in.imu), std::move(in.gnss), std::move(in.truth));
 }
 
-JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
-                   ins::Trajectory truth) {
+namespace {
+
+// Reads nothing: the compensation, outages, GNSS selection and initial state of PrepareJob.
+JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
+                      ins::GnssSeries gnss, ins::Trajectory truth) {
   JobData d;
   d.config = config;
   Log& log = Log::Get();
@@ -165,6 +170,22 @@ JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::
         earth::GeodeticAddNed(it->llh, -(d.initial.q_nb * config.lever_arm_b_m));
   } else {
     d.initial.llh = is.llh;
+  }
+  return d;
+}
+
+}  // namespace
+
+JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
+                   ins::Trajectory truth) {
+  JobData d = PrepareInputs(config, std::move(imu), std::move(gnss), std::move(truth));
+  if (d.config.vehicle.Still()) {
+    const auto t0 = Clock::now();
+    d.still_intervals = DetectStillIntervals(d);
+    d.still_detection_s = SecondsSince(t0);
+    Log::Get().Detail("still detection: {} intervals, {:.1f} s in all ({:.2f} s)",
+                    d.still_intervals.size(), ins::TotalStillDuration(d.still_intervals),
+                    d.still_detection_s);
   }
   return d;
 }
@@ -284,6 +305,76 @@ filter::KfOptions MakeKfOptions(const io::ProcessingConfig& c) {
   return o;
 }
 
+// The KF's land-vehicle options (filter/vehicle.h) from the configuration; ZUPT and ZARU
+// only with still intervals.
+filter::VehicleOptions MakeVehicleOptions(const io::VehicleSettings& v,
+                                          const std::vector<ins::StillInterval>& still,
+                                          bool with_still) {
+  filter::VehicleOptions o;
+  o.still_margin_s = v.still_margin_s;
+  o.still_update_interval_s = v.still_update_interval_s;
+  if (with_still) {
+    o.still_intervals = still;
+    o.zero_velocity = v.zero_velocity;
+    o.zero_angular_rate = v.zero_angular_rate;
+  }
+  o.zero_velocity_std_mps = v.zero_velocity_std_mps;
+  o.zero_angular_rate_std_rad_per_s = v.zero_angular_rate_std_rad_per_s;
+  o.non_holonomic = v.non_holonomic;
+  o.nhc_lateral_std_mps = v.nhc_lateral_std_mps;
+  o.nhc_vertical_std_mps = v.nhc_vertical_std_mps;
+  o.nhc_interval_s = v.nhc_interval_s;
+  o.odometer = v.odometer.use;
+  o.odometer_std_mps = v.odometer.std_mps;
+  o.odometer_interval_s = v.odometer.interval_s;
+  o.odometer_scale_std = v.odometer.scale_std;
+  o.mounting_rpy_rad = v.mounting_rpy_rad;
+  // Pitch and yaw are states only when something measures them (NHC or the odometer).
+  o.estimate_mounting = v.estimate_mounting && (v.non_holonomic || v.odometer.use);
+  o.mounting_pitch_std_rad = v.mounting_std_rad.y();
+  o.mounting_yaw_std_rad = v.mounting_std_rad.z();
+  o.lever_arm_b = v.lever_arm_b_m;
+  return o;
+}
+
+nlohmann::json Deg3(const Vec3& v) {
+  return nlohmann::json::array(
+      {v.x() * math::kRadToDeg, v.y() * math::kRadToDeg, v.z() * math::kRadToDeg});
+}
+
+nlohmann::json ConstraintJson(const filter::ConstraintStats& c) {
+  return {{"used", c.used}, {"rejected", c.rejected}, {"mean_nis", c.mean_nis}};
+}
+
+// diagnostics["vehicle"] of a KF or RTS solution: the estimates of the last sensor record
+// (the mounting and the odometer scale are constants: the forward pass's last estimate and
+// the smoothed one agree), and the KF's update counts.
+nlohmann::json FilterVehicleJson(const io::VehicleSettings& v, const filter::KfOptions& o,
+                                 const filter::FilterSolution& f,
+                                 const filter::VehicleStats* stats) {
+  nlohmann::json j;
+  if (stats != nullptr) {
+    j["zupt"] = ConstraintJson(stats->zero_velocity);
+    j["zero_rate"] = ConstraintJson(stats->zero_angular_rate);
+    j["nhc"] = ConstraintJson(stats->non_holonomic);
+    j["odometer"] = ConstraintJson(stats->odometer);
+  }
+  const filter::SensorRecord& r = f.sensors.back();
+  j["mounting_rpy_deg"] = Deg3(r.value.mounting_rpy_rad);
+  j["mounting_estimated"] = o.vehicle.estimate_mounting;
+  if (o.vehicle.estimate_mounting) {
+    // Roll is not a state: its std is the configured prior's.
+    Vec3 sd = r.std.mounting_rpy_rad;
+    sd.x() = v.mounting_std_rad.x();
+    j["mounting_std_deg"] = Deg3(sd);
+  }
+  if (o.vehicle.odometer) {
+    j["odometer_scale_ppm"] = r.value.odometer_scale * 1e6;
+    if (o.vehicle.odometer_scale_std > 0.0) j["odometer_scale_std_ppm"] = r.std.odometer_scale * 1e6;
+  }
+  return j;
+}
+
 filter::KfInit MakeKfInit(const JobData& d) {
   const io::ProcessingConfig& c = d.config;
   filter::KfInit init;
@@ -354,6 +445,8 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
   FilterOutputs out;
   filter::KfOptions opt = MakeKfOptions(data.config);
   opt.store_for_rts = rts;
+  const io::VehicleSettings& veh = data.config.vehicle;
+  opt.vehicle = MakeVehicleOptions(veh, data.still_intervals, true);
   const auto t0 = Clock::now();
   const filter::KfResult kf =
       filter::RunForwardKf(data.imu, data.gnss, MakeKfInit(data), data.config.noise, opt);
@@ -371,6 +464,7 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
   g["rejected_epochs"] = rejected;
   out.kf.diagnostics["gnss"] = g;
   out.kf.diagnostics["state_size"] = kf.state_size;
+  if (veh.Any()) out.kf.diagnostics["vehicle"] = FilterVehicleJson(veh, opt, kf, &kf.vehicle);
   log.Detail("kf: {} states, {} GNSS used, {} rejected, {:.2f} s", kf.state_size, kf.gnss.used,
              kf.gnss.rejected, out.kf.seconds);
   if (rts) {
@@ -379,8 +473,116 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
     out.rts = ToSolution("rts", r);
     out.rts->seconds = SecondsSince(t1);
     out.rts->diagnostics["rts_storage_mib"] = static_cast<double>(kf.rts.Bytes()) / (1 << 20);
+    if (veh.Any()) out.rts->diagnostics["vehicle"] = FilterVehicleJson(veh, opt, r, nullptr);
   }
   return out;
+}
+
+std::vector<ins::StillInterval> DetectStillIntervals(const JobData& data) {
+  const io::ProcessingConfig& c = data.config;
+  const io::StillDetectorSettings& sd = c.vehicle.still_detector;
+  ins::StillDetectorOptions o;
+  o.window_s = sd.window_s;
+  o.false_alarm_probability = sd.false_alarm_probability;
+  o.vibration_accel_mps2 = sd.vibration_accel_mps2;
+  o.vibration_gyro_rad_per_s = sd.vibration_gyro_rad_per_s;
+  o.vibration_min_hz = sd.vibration_min_hz;
+  o.min_still_s = sd.min_still_s;
+  o.max_speed_mps = sd.max_speed_mps;
+  o.llh = data.initial.llh;
+  o.use_odometer = c.vehicle.odometer.use;
+  imu::ImuNoise noise = c.noise;
+  imu::ImuSeries imu = data.imu;
+  const bool first_pass = c.filter.mode != io::FilterMode::kInsOnly && !data.gnss.empty();
+  if (!first_pass) {
+    // Only the configured biases are known: their initial std is the prior.
+    o.gyro_bias_rad_per_s = c.initial_sensor_errors.gyro_bias_rad_per_s;
+    o.accel_bias_mps2 = c.initial_sensor_errors.accel_bias_mps2;
+    noise.gyro_bias_std = noise.gyro_bias_std.cwiseMax(c.initial_std.gyro_bias_rad_per_s);
+    noise.accel_bias_std = noise.accel_bias_std.cwiseMax(c.initial_std.accel_bias_mps2);
+    return ins::DetectStill(imu, noise, o).intervals;
+  }
+  // First pass: KF and RTS with the other vehicle constraints.
+  filter::KfOptions opt = MakeKfOptions(c);
+  opt.store_for_rts = true;
+  opt.vehicle = MakeVehicleOptions(c.vehicle, {}, false);
+  const filter::KfResult kf = filter::RunForwardKf(data.imu, data.gnss, MakeKfInit(data), c.noise, opt);
+  const filter::RtsResult rts = filter::RunRts(kf);
+  const filter::FilterSolution& ref = rts;
+  // The IMU less the smoothed biases (scale factors as estimated), records before the
+  // solution's first epoch with its first biases.
+  std::vector<Vec3> bg_std, ba_std;
+  for (size_t k = 0; k < imu.size(); ++k) {
+    const filter::SensorRecord& r = filter::SensorAt(ref.sensors, imu[k].t_s);
+    const double dt = k > 0 ? imu[k].t_s - imu[k - 1].t_s : imu[1].t_s - imu[0].t_s;
+    imu[k].dtheta_rad =
+        imu[k].dtheta_rad.cwiseQuotient(Vec3::Ones() + r.value.gyro_scale) - r.value.gyro_bias * dt;
+    imu[k].dv_mps =
+        imu[k].dv_mps.cwiseQuotient(Vec3::Ones() + r.value.accel_scale) - r.value.accel_bias * dt;
+  }
+  for (const filter::SensorRecord& r : ref.sensors) {
+    bg_std.push_back(r.std.gyro_bias);
+    ba_std.push_back(r.std.accel_bias);
+  }
+  // The bias prior: the noise's in-run std and the median std the smoother left.
+  auto median = [](std::vector<Vec3> v) {
+    Vec3 m;
+    for (int i = 0; i < 3; ++i) {
+      std::vector<double> a;
+      for (const Vec3& x : v) a.push_back(x[i]);
+      std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+      m[i] = a[a.size() / 2];
+    }
+    return m;
+  };
+  const Vec3 bg_m = median(bg_std), ba_m = median(ba_std);
+  noise.gyro_bias_std = (noise.gyro_bias_std.cwiseAbs2() + bg_m.cwiseAbs2()).cwiseSqrt();
+  noise.accel_bias_std = (noise.accel_bias_std.cwiseAbs2() + ba_m.cwiseAbs2()).cwiseSqrt();
+  // The reference speed over the ground and its std (the norm of the velocity std).
+  o.reference_speed.reserve(ref.trajectory.size());
+  for (size_t k = 0; k < ref.trajectory.size(); ++k) {
+    ins::ReferenceSpeed s;
+    s.t_s = ref.trajectory[k].t_s;
+    s.speed_mps = ref.trajectory[k].v_n.norm();
+    s.std_mps = k < ref.nav_std.size() ? ref.nav_std[k].vel_ned_mps.cast<double>().norm() : 0.0;
+    o.reference_speed.push_back(s);
+  }
+  Log::Get().Detail("still detection: first pass (KF, RTS) for the biases and the speed veto; "
+                    "bias prior gyro {:.2f} deg/h, accel {:.1f} mGal",
+                    noise.gyro_bias_std.maxCoeff() * math::kRadToDeg * 3600.0,
+                    noise.accel_bias_std.maxCoeff() * 1e5);
+  return ins::DetectStill(imu, noise, o).intervals;
+}
+
+void WriteStillIntervals(const std::string& path, const std::vector<ins::StillInterval>& iv) {
+  std::string text =
+      "# still intervals found by the detector (ins/still_detector.h), before the estimators' "
+      "margins\n# t_start_s t_end_s duration_s   (GPS seconds of week, s)\n";
+  for (const ins::StillInterval& w : iv) {
+    text += fmt::format("{:.4f} {:.4f} {:.4f}\n", w.t_start_s, w.t_end_s, w.t_end_s - w.t_start_s);
+  }
+  io::WriteFileAtomically(path, text);
+}
+
+nlohmann::json VehicleJson(const JobData& data) {
+  const io::VehicleSettings& v = data.config.vehicle;
+  if (!v.Any()) return nullptr;
+  nlohmann::json j = {{"zupt", v.zero_velocity},
+                      {"zero_rate", v.zero_angular_rate},
+                      {"nhc", v.non_holonomic},
+                      {"odometer", v.odometer.use},
+                      {"estimate_mounting", v.estimate_mounting},
+                      {"mounting_rpy_deg", Deg3(v.mounting_rpy_rad)},
+                      {"lever_arm_frd_m", nlohmann::json::array({v.lever_arm_b_m.x(),
+                                                                 v.lever_arm_b_m.y(),
+                                                                 v.lever_arm_b_m.z()})}};
+  if (v.Still()) {
+    j["still_intervals"] = {{"count", data.still_intervals.size()},
+                            {"total_s", ins::TotalStillDuration(data.still_intervals)},
+                            {"file", "still_intervals.txt"},
+                            {"detection_s", data.still_detection_s}};
+  }
+  return j;
 }
 
 }  // namespace memsgins::pipeline

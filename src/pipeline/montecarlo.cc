@@ -15,6 +15,7 @@
 
 #include "memsgins/error.h"
 #include "memsgins/eval/metrics.h"
+#include "memsgins/eval/plots.h"
 #include "memsgins/io/atomic_file.h"
 #include "memsgins/pipeline/job.h"
 #include "memsgins/pipeline/log.h"
@@ -51,9 +52,10 @@ void BinnedNees(const Score& sc, const Solution& s, double t0, nlohmann::json* p
 }
 
 nlohmann::json RunOne(const sim::Scenario& scenario, std::uint64_t seed, bool smoother,
-                      const std::string& run_dir) {
+                      const std::string& vehicle, const std::string& run_dir) {
   const sim::SimulationData sd = sim::Simulate(scenario, seed);
-  const io::ProcessingConfig cfg = sim::MakeProcessingConfig(scenario, sd, run_dir);
+  io::ProcessingConfig cfg = sim::MakeProcessingConfig(scenario, sd, run_dir);
+  if (!vehicle.empty()) io::ApplyVehiclePreset(vehicle, &cfg);
   const JobData data = PrepareJob(cfg, sd.raw_imu, sd.gnss.fixes, sd.truth);
   const FilterOutputs f = RunFilter(data, true);
   std::vector<Solution> sols = {f.kf, *f.rts};
@@ -65,6 +67,7 @@ nlohmann::json RunOne(const sim::Scenario& scenario, std::uint64_t seed, bool sm
   j["seed"] = seed;
   j["outages"] = data.outages.size();
   const double t0 = data.imu.front().t_s;
+  j["t0_s"] = t0;
   for (const Solution& s : sols) {
     const std::optional<Score> sc = ScoreSolution(s, data);
     nlohmann::json e = ScoreToJson(*sc);
@@ -74,6 +77,7 @@ nlohmann::json RunOne(const sim::Scenario& scenario, std::uint64_t seed, bool sm
       e["converged"] = s.diagnostics["solver"]["converged"];
       e["iterations"] = s.diagnostics["solver"]["iterations"];
     }
+    if (s.diagnostics.contains("vehicle")) e["vehicle"] = s.diagnostics["vehicle"];
     j["estimators"][s.name] = e;
   }
   return j;
@@ -120,6 +124,9 @@ int Aggregate(const MonteCarloArgs& args) {
       "in band p/a");
   table += fmt::format("{:<4} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12}\n",
                        "", "hor [m]", "hor [m/s]", "[deg]", "[m]", "[m]", "[m]", "", "", "[%]");
+  std::vector<std::string> plot_names;
+  std::vector<eval::NamedSeries> plot_pos, plot_att;
+  std::vector<std::vector<double>> plot_drifts;
   for (const char* name : {"kf", "rts", "fg"}) {
     if (!runs.front()["estimators"].contains(name)) continue;
     double sp = 0, sv = 0, sy = 0;
@@ -182,6 +189,17 @@ int Aggregate(const MonteCarloArgs& args) {
     e["anees_attitude_series"] = sa_series;
     e["mean_seconds_per_run"] = seconds / n;
     out["estimators"][name] = e;
+    plot_names.push_back(name);
+    plot_drifts.push_back(drifts);
+    for (auto [series, plot] : {std::pair{&sp_series, &plot_pos}, std::pair{&sa_series, &plot_att}}) {
+      eval::NamedSeries ns;
+      ns.name = name;
+      for (const auto& xy : *series) {
+        ns.x.push_back(xy[0].get<double>());
+        ns.y.push_back(xy[1].get<double>());
+      }
+      plot->push_back(std::move(ns));
+    }
     table += fmt::format(
         "{:<4} {:>10.3f} {:>10.4f} {:>10.4f} {:>10.3f} {:>10.3f} {:>10.3f} {:>10.2f} {:>10.2f} "
         "{:>5.0f}/{:<6.0f}\n",
@@ -191,10 +209,34 @@ int Aggregate(const MonteCarloArgs& args) {
   table += fmt::format("{} runs; ANEES 95 % band for {} runs (3 dof): [{:.2f}, {:.2f}]\n", n, n,
                        band.lo, band.hi);
   WriteJson((fs::path(args.out_dir) / "montecarlo.json").string(), out);
+  // Figures: ANEES against time with the band, and the distribution of per-outage drift.
+  std::vector<eval::TimeWindow> outages_from_start;
+  const nlohmann::json& first = runs.front();
+  if (first.contains("t0_s") && !plot_names.empty()) {
+    for (const auto& o : first["estimators"][plot_names.front()]["outages"]) {
+      outages_from_start.push_back({o["start_s"].get<double>() - first["t0_s"].get<double>(),
+                                    o["end_s"].get<double>() - first["t0_s"].get<double>()});
+    }
+  }
+  std::string figures;
+  const eval::PlotResult anees_png =
+      eval::PlotAneesOverTime((fs::path(args.out_dir) / "anees.png").string(), plot_pos, plot_att,
+                              band.lo, band.hi, outages_from_start);
+  const eval::PlotResult drift_png = eval::PlotDriftDistribution(
+      (fs::path(args.out_dir) / "outage_drift_cdf.png").string(), plot_names, plot_drifts);
+  for (const auto& [r, title] : {std::pair{&anees_png, "ANEES against time with the 95 % band"},
+                                 std::pair{&drift_png, "Distribution of the per-outage drift"}}) {
+    if (r->ok) {
+      figures += fmt::format("\n## {}\n\n![{}]({})\n", title, title,
+                             fs::path(r->path).filename().string());
+    } else {
+      log.Warn("{}", r->message);
+    }
+  }
   std::string md = "# memsgins Monte Carlo\n\nScenario `" + args.scenario_path + "`, " +
                    std::to_string(n) + " runs, seeds " + std::to_string(runs.front()["seed"].get<std::uint64_t>()) +
                    ".." + std::to_string(runs.back()["seed"].get<std::uint64_t>()) + ".\n\n```\n" +
-                   table + "```\n";
+                   table + "```\n" + figures;
   io::WriteFileAtomically((fs::path(args.out_dir) / "montecarlo.md").string(), md);
   log.Info("{}", table);
   log.Info("aggregate: {}", (fs::path(args.out_dir) / "montecarlo.json").string());
@@ -234,7 +276,7 @@ int RunMonteCarloCommand(const MonteCarloArgs& args) {
       const std::uint64_t seed = args.first_seed + static_cast<std::uint64_t>(todo[k]);
       const std::string run_dir = (runs_dir / fmt::format("seed_{}", seed)).string();
       try {
-        const nlohmann::json j = RunOne(scenario, seed, args.smoother, run_dir);
+        const nlohmann::json j = RunOne(scenario, seed, args.smoother, args.vehicle, run_dir);
         WriteJson((runs_dir / fmt::format("seed_{}.json", seed)).string(), j);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mu);

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "memsgins/error.h"
@@ -22,7 +23,35 @@ graph::SmootherOptions MakeOptions(const io::ProcessingConfig& c) {
   o.max_iterations = c.smoother.max_iterations;
   o.covariance = c.smoother.compute_covariance ? graph::CovarianceMethod::kBlockTridiagonal
                                                : graph::CovarianceMethod::kNone;
+  // Land vehicles (graph/smoother.h VehicleConstraints): the still intervals come with the
+  // job (JobData::still_intervals), the rest from the configuration.
+  const io::VehicleSettings& v = c.vehicle;
+  graph::VehicleConstraints& vc = o.vehicle;
+  vc.zero_velocity = v.zero_velocity;
+  vc.zero_velocity_std_mps = v.zero_velocity_std_mps;
+  vc.zero_velocity_interval_s = v.still_update_interval_s;
+  vc.zero_angular_rate = v.zero_angular_rate;
+  vc.zero_angular_rate_std_rad_per_s = v.zero_angular_rate_std_rad_per_s;
+  vc.still_margin_s = v.still_margin_s;
+  vc.non_holonomic = v.non_holonomic;
+  vc.nhc_lateral_std_mps = v.nhc_lateral_std_mps;
+  vc.nhc_vertical_std_mps = v.nhc_vertical_std_mps;
+  vc.nhc_interval_s = v.nhc_interval_s;
+  vc.odometer = v.odometer.use;
+  vc.odometer_std_mps = v.odometer.std_mps;
+  vc.odometer_interval_s = v.odometer.interval_s;
+  vc.estimate_odometer_scale = v.odometer.scale_std > 0.0;
+  if (vc.estimate_odometer_scale) vc.odometer_scale_std = v.odometer.scale_std;
+  vc.mounting_rpy_rad = v.mounting_rpy_rad;
+  vc.estimate_mounting = v.estimate_mounting;
+  vc.mounting_std_rad = v.mounting_std_rad;
+  vc.lever_arm_b = v.lever_arm_b_m;
   return o;
+}
+
+nlohmann::json Deg3(const math::Vec3& v) {
+  return nlohmann::json::array(
+      {v.x() * math::kRadToDeg, v.y() * math::kRadToDeg, v.z() * math::kRadToDeg});
 }
 
 // The sensor record in force at t (records sorted by time).
@@ -70,7 +99,9 @@ Solution RunSmoother(const JobData& data, const Solution& guess) {
   in.prior.gyro_bias_std = or_inf(c.initial_std.gyro_bias_rad_per_s);
   in.prior.accel_bias_std = or_inf(c.initial_std.accel_bias_mps2);
 
-  const graph::SmootherResult r = graph::Smooth(in, MakeOptions(c));
+  if (c.vehicle.Still()) in.still_intervals = data.still_intervals;
+  const graph::SmootherOptions opt = MakeOptions(c);
+  const graph::SmootherResult r = graph::Smooth(in, opt);
   Solution s;
   s.name = "fg";
   s.seconds = r.total_time_s;
@@ -109,6 +140,21 @@ Solution RunSmoother(const JobData& data, const Solution& guess) {
                              {"covariance_s", r.covariance_time_s},
                              {"output_s", r.output_time_s},
                              {"report", r.solver_report}};
+  if (c.vehicle.Any()) {
+    const graph::VehicleConstraints& vc = opt.vehicle;
+    nlohmann::json v = {{"zupt_factors", r.num_zero_velocity + r.num_zero_velocity_between_nodes},
+                        {"zero_rate_factors", r.num_zero_angular_rate},
+                        {"nhc_factors", r.num_nhc + r.num_nhc_between_nodes},
+                        {"odometer_factors", r.num_odometer + r.num_odometer_between_nodes},
+                        {"mounting_rpy_deg", Deg3(r.mounting_rpy_rad)},
+                        {"mounting_estimated", vc.estimate_mounting && r.num_nhc + r.num_odometer > 0}};
+    if (r.mounting_rpy_std_rad.allFinite()) v["mounting_std_deg"] = Deg3(r.mounting_rpy_std_rad);
+    if (vc.odometer) {
+      v["odometer_scale_ppm"] = r.odometer_scale * 1e6;
+      if (std::isfinite(r.odometer_scale_std)) v["odometer_scale_std_ppm"] = r.odometer_scale_std * 1e6;
+    }
+    s.diagnostics["vehicle"] = v;
+  }
   Log::Get().Detail("fg: {} nodes, {} iterations, cost {:.4g} -> {:.4g}, {}", r.nodes.size(),
                     r.iterations, r.initial_cost, r.final_cost,
                     r.converged ? "converged" : "NOT converged");

@@ -123,11 +123,13 @@ MotionProfile ParseGnssInsSimMotion(std::string_view text, const std::string& pa
     const Line& line = lines[i];
     const std::vector<double> c = ParseNumbers(line, path, 8, 9);
     const double type_d = c[0];
-    const int type = static_cast<int>(type_d);
-    if (type_d != type || type < 1 || type > 5) {
+    // Range first: casting a double outside int's range is undefined (found by
+    // fuzz/motion_csv_fuzz with "3E+45").
+    if (!(type_d >= 1.0 && type_d <= 5.0) || type_d != std::floor(type_d)) {
       throw InputError(path, line.number,
                        "expected a command type 1-5: got '" + SplitCommas(line.text)[0] + "'");
     }
+    const int type = static_cast<int>(type_d);
     const double duration = c[7];
     if (!(duration > 0.0)) {
       throw InputError(path, line.number, "expected a command duration > 0 s");

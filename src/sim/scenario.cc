@@ -37,6 +37,22 @@ constexpr std::uint64_t kInitialStream = 3;
 
 long LineOf(const YAML::Node& n) { return n.IsDefined() ? n.Mark().line + 1 : 0; }
 
+// A map key as written: its text when it is a plain scalar; otherwise (a sequence or a map
+// used as a key, `[preset]: x`, `{}: 1`, or an empty key) its flow-style YAML, for messages.
+bool IsWordKey(const YAML::Node& key) { return key.IsScalar(); }
+std::string KeyText(const YAML::Node& key) {
+  if (key.IsScalar()) return key.Scalar();
+  if (!key.IsDefined() || key.IsNull()) return "(empty)";
+  YAML::Emitter e;
+  e << YAML::Flow << key;
+  return e.good() ? std::string(e.c_str()) : std::string("?");
+}
+std::string KeyKind(const YAML::Node& key) {
+  if (key.IsSequence()) return "a sequence";
+  if (key.IsMap()) return "a map";
+  return "an empty key";
+}
+
 // Typed access to one YAML map with file:line messages. Every key read is registered;
 // Finish() rejects the keys nobody asked for, listing the valid ones.
 class Map {
@@ -159,7 +175,19 @@ class Map {
   void Finish() const {
     if (!Present()) return;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      if (!IsWordKey(kv.first)) {
+        // `[preset]: x` is usually a key written in brackets by mistake.
+        std::string near;
+        if (kv.first.IsSequence() && kv.first.size() == 1 && kv.first[0].IsScalar()) {
+          near = io::NearestKey(kv.first[0].Scalar(),
+                                std::vector<std::string>(known_.begin(), known_.end()));
+        }
+        Fail(kv.first, (name_.empty() ? std::string("top level") : "'" + name_ + "'") +
+                           ": expected a key that is a word, got " + KeyKind(kv.first) +
+                           " used as a key: '" + KeyText(kv.first) + "'" +
+                           (near.empty() ? "" : "; did you mean '" + near + "'?"));
+      }
+      const std::string key = kv.first.Scalar();
       if (known_.count(key)) continue;
       std::string valid;
       for (const std::string& k : known_) valid += (valid.empty() ? "" : ", ") + k;
@@ -177,7 +205,8 @@ class Map {
     std::string note;
     if (!Present()) return note;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      if (!IsWordKey(kv.first)) continue;  // Finish() names it
+      const std::string key = kv.first.Scalar();
       if (known_.count(key)) continue;
       const std::string near = io::NearestKey(key, missing);
       if (!near.empty()) {
@@ -238,7 +267,15 @@ void ParseSegment(const YAML::Node& item, const std::string& path, SegmentContex
                      "static, cruise, accelerate, decelerate, turn, coordinated_turn, climb, "
                      "descend, roll, figure_eight, command, repeat)");
   }
-  const std::string type = item.begin()->first.as<std::string>();
+  if (!IsWordKey(item.begin()->first)) {
+    throw InputError(path, LineOf(item.begin()->first),
+                     "trajectory segment: expected a segment type (a word: static, cruise, "
+                     "accelerate, decelerate, turn, coordinated_turn, climb, descend, roll, "
+                     "figure_eight, command, repeat), got " +
+                         KeyKind(item.begin()->first) + " used as a key: '" +
+                         KeyText(item.begin()->first) + "'");
+  }
+  const std::string type = item.begin()->first.Scalar();
   const YAML::Node params = item.begin()->second;
   Map p(params, path, type);
   MotionBuilder& b = *ctx.builder;
@@ -562,6 +599,10 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   if (!imu_map.Present()) top.Fail(root, "missing the 'imu' map (rate_hz, preset)");
   sc.imu_rate_hz = imu_map.Required("rate_hz", 1.0, 10000.0);
   sc.gauss_points = static_cast<int>(imu_map.Integer("gauss_points", 1, 5).value_or(3));
+  // The IMU in the vehicle: R_vb = Rz(yaw) Ry(pitch) Rx(roll) (MotionProfile).
+  sc.motion.imu_mounting_rpy_rad =
+      imu_map.Vector("mounting_rpy_deg", false, -60.0, 60.0).value_or(Vec3::Zero()) *
+      math::kDegToRad;
   {
     const std::string preset = imu_map.String("preset").value_or("ideal");
     try {

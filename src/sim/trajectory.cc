@@ -55,6 +55,9 @@ ReferenceTrajectory::ReferenceTrajectory(MotionProfile profile, double step_s, d
   if (!(step_s_ > 0.0) || !(pre_roll_s >= 0.0) || !(profile_.duration_s >= 0.0)) {
     throw Error("sim: invalid trajectory grid");
   }
+  if (!profile_.imu_mounting_rpy_rad.allFinite()) throw Error("sim: IMU mounting not finite");
+  mounted_ = !profile_.imu_mounting_rpy_rad.isZero(0.0);
+  R_vb_ = math::DcmFromEuler(profile_.imu_mounting_rpy_rad);
   const long n_pre = static_cast<long>(std::ceil(pre_roll_s / step_s_ - 1e-9));
   const long n_post = static_cast<long>(std::ceil(profile_.duration_s / step_s_ - 1e-9));
   first_node_s_ = -n_pre * step_s_;
@@ -134,6 +137,17 @@ void ReferenceTrajectory::Inertial(const MotionSample& m, const Vec3& llh, const
   const Mat3 R_bn = s->R_nb.transpose();
   s->omega_ib_b = s->omega_nb_b + R_bn * (omega_ie_n + omega_en_n);
   s->f_b = R_bn * (s->a_n + (2.0 * omega_ie_n + omega_en_n).cross(s->v_n) - g_n);
+  if (mounted_) {
+    // So far b was the vehicle frame v: the IMU senses the same rates in its own axes,
+    // omega_b = R_bv omega_v, f_b = R_bv f_v, and R_nb = R_nv R_vb.
+    const Mat3 R_bv = R_vb_.transpose();
+    s->omega_nb_b = R_bv * s->omega_nb_b;
+    s->omega_ib_b = R_bv * s->omega_ib_b;
+    s->f_b = R_bv * s->f_b;
+    s->R_nb = s->R_nb * R_vb_;
+    const Vec3 rpy = math::EulerFromDcm(s->R_nb);
+    for (int i = 0; i < 3; ++i) s->rpy_rad[i] = m.rpy_rad[i] + math::WrapPi(rpy[i] - m.rpy_rad[i]);
+  }
 }
 
 TrueState ReferenceTrajectory::At(double t) const {
@@ -165,9 +179,9 @@ ins::NavState ReferenceTrajectory::NavAt(double t, double offset) const {
   ins::NavState n;
   n.t_s = t + offset;
   n.llh = LlhAt(t);
-  const Mat3 R_nb = math::DcmFromEuler(m.rpy_rad);
-  n.v_n = R_nb * m.v_b_mps;
-  n.q_nb = math::Canonical(Quat(R_nb));
+  const Mat3 R_nv = math::DcmFromEuler(m.rpy_rad);
+  n.v_n = R_nv * m.v_b_mps;
+  n.q_nb = math::Canonical(Quat(mounted_ ? Mat3(R_nv * R_vb_) : R_nv));
   return n;
 }
 

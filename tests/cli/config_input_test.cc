@@ -234,16 +234,26 @@ TEST_F(CliTest, ScenarioWithANumberOutOfRange) {
 
 // A YAML key that is not a scalar (a sequence or a map used as a key) is bad input like any
 // other: exit code 2 with its place, not an internal error (found by fuzz/scenario_fuzz).
-// Disabled: the scenario reader does not yet name a non-scalar key precisely (issue 7).
-TEST_F(CliTest, DISABLED_ScenarioWithANonScalarKey) {
+TEST_F(CliTest, ScenarioWithANonScalarKey) {
   struct Case {
     std::string from, to;
     long line;
+    std::vector<std::string> what;
   };
   const Case cases[] = {
-      {"  preset: industrial\n", "  [preset]: industrial\n", 14},            // in a map
-      {"    - cruise: {duration_s: 10}\n", "    - {[cruise]: 1}\n", 11},    // a segment type
-      {"  segments:\n", "  {}: 1\n  segments:\n", 8},                       // beside segments
+      // in a map: the section, the key as written and the key it resembles
+      {"  preset: industrial\n", "  [preset]: industrial\n", 14,
+       {"'imu': expected a key that is a word, got a sequence used as a key: '[preset]'",
+        "did you mean 'preset'?"}},
+      // a segment type
+      {"    - cruise: {duration_s: 10}\n", "    - {[cruise]: 1}\n", 11,
+       {"trajectory segment: expected a segment type", "got a sequence used as a key: '[cruise]'"}},
+      // beside segments
+      {"  segments:\n", "  {}: 1\n  segments:\n", 8,
+       {"'trajectory': expected a key that is a word, got a map used as a key: '{}'"}},
+      // at the top level
+      {"seed: 3\n", "? [seed, 3]\n", 2,
+       {"top level: expected a key that is a word, got a sequence used as a key: '[seed, 3]'"}},
   };
   for (const Case& c : cases) {
     std::string text = kScenario;
@@ -253,7 +263,11 @@ TEST_F(CliTest, DISABLED_ScenarioWithANonScalarKey) {
                              (dir_ / "sim").string()});
     SCOPED_TRACE(c.to);
     ExpectInputError(r, "simulate", "scenario.yaml", c.line, {});
+    for (const std::string& piece : c.what) {
+      EXPECT_NE(r.err.find(piece), std::string::npos) << "no '" << piece << "' in\n" << r;
+    }
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r;
+    EXPECT_FALSE(fs::exists(dir_ / "sim" / "imu.txt"));
   }
 }
 

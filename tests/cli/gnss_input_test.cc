@@ -50,6 +50,17 @@ TEST_F(CliTest, GnssStdNegative) {
                    {"expected a position std > 0 m in column 5 (std_n)", "got -0.5"});
 }
 
+// A std of 1e-200 m is positive but its inverse square overflows: the smoother's cost was inf
+// and Ceres reported "CONVERGENCE". Refused like a zero std.
+TEST_F(CliTest, GnssStdTooSmall) {
+  const int j = 13;
+  GnssAt(GnssLine(j)) = GnssRecord(GnssSow(j), kLatDeg, kLonDeg, kHeightM, "1e-200");
+  const RunResult r = WriteAndFilter();
+  ExpectInputError(r, "filter", "gnss.txt", GnssLine(j),
+                   {"expected a position std >= 0.0001 m (0.1 mm) in column 5 (std_n)",
+                    "got 1e-200"});
+}
+
 TEST_F(CliTest, GnssStdNan) {
   const int j = 12;
   GnssAt(GnssLine(j)) = GnssRecord(GnssSow(j), kLatDeg, kLonDeg, kHeightM, "0.5", "0.5", "nan");

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -90,24 +91,6 @@ Nominal RandomNominal(imu::GaussianRng& rng) {
   x.odo_scale = 0.01 * rng.Normal();
   x.wheel_speed = 10.0 + rng.Normal();
   return x;
-}
-
-TEST(VehicleTest, EulerRateMatrixMatchesNumericalDerivative) {
-  imu::GaussianRng rng(3);
-  for (int trial = 0; trial < 100; ++trial) {
-    const Vec3 a(0.5 * rng.Normal(), 0.4 * rng.Normal(), 2.0 * rng.Normal());
-    const Mat3 E = EulerRateMatrix(a);
-    for (int j = 0; j < 3; ++j) {
-      const double eps = 1e-6;
-      Vec3 d = Vec3::Zero();
-      d(j) = eps;
-      // d R = [(E da)]x R, so Log(R(a + d) R(a - d)^T) / (2 eps) = E e_j.
-      const Vec3 w =
-          math::LogSO3(math::DcmFromEuler(a + d) * math::DcmFromEuler(a - d).transpose()) /
-          (2.0 * eps);
-      EXPECT_LT((w - E.col(j)).norm(), 1e-8) << trial << " " << j;
-    }
-  }
 }
 
 TEST(VehicleTest, JacobiansMatchNumericalDerivativesOverRandomStates) {
@@ -356,11 +339,12 @@ TEST(VehicleTest, ZeroAngularRateFindsTheVerticalGyroBias) {
   EXPECT_LT(nees, hi);
 }
 
-// The still intervals from the shared detector (ins::DetectStill, with its odometer veto:
-// the simulated road has no vibration, so cruising at the turning points of the weave looks
-// still to the IMU) drive the ZUPT: the intervals lie inside the true still spans, and the
-// velocity there is held near zero. Without the veto the false intervals come in as well,
-// and the gate rejects their zero-velocity updates.
+// The still intervals from the shared detector (ins::DetectStill, with its odometer veto)
+// drive the ZUPT: the intervals lie inside the true still spans, and the velocity there is
+// held near zero. The detector's thresholds come from the noise, so it sees the weave's
+// turning points (changing yaw rate, centripetal acceleration) even without the veto; false
+// intervals in cruise (what a smooth straight road gives any IMU-only test) are rejected by
+// the gate.
 TEST(VehicleTest, DetectedStillIntervalsDriveTheZupt) {
   const LandTruth& truth = DefaultLandTruth();
   const imu::ImuNoise noise = MemsNoise();
@@ -389,8 +373,19 @@ TEST(VehicleTest, DetectedStillIntervalsDriveTheZupt) {
 
   dopt.use_odometer = false;
   const ins::StillDetection d_no_veto = ins::DetectStill(r.imu, noise, dopt);
-  ASSERT_GT(d_no_veto.intervals.size(), d.intervals.size());
-  o.vehicle.still_intervals = d_no_veto.intervals;
+  EXPECT_EQ(d_no_veto.intervals.size(), d.intervals.size());
+  std::vector<ins::StillInterval> with_false = d.intervals;
+  for (double rel : {m.still_s + 60.0, m.still_s + 150.0, m.still_s + 240.0}) {
+    ins::StillInterval w;
+    w.t_start_s = t0 + rel;
+    w.t_end_s = t0 + rel + 3.0;
+    with_false.push_back(w);
+  }
+  std::sort(with_false.begin(), with_false.end(),
+            [](const ins::StillInterval& a, const ins::StillInterval& b) {
+              return a.t_start_s < b.t_start_s;
+            });
+  o.vehicle.still_intervals = with_false;
   const KfResult kf2 = RunForwardKf(r.imu, r.gnss, r.init, noise, o);
   EXPECT_GT(kf2.vehicle.zero_velocity.rejected, 10);
   EXPECT_LT(MaxOutageError(truth, kf2), 1.5 * MaxOutageError(truth, kf) + 0.5);

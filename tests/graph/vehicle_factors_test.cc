@@ -40,21 +40,6 @@ void ExpectJacobiansMatch(const ceres::CostFunction& f, const Blocks& blocks,
   }
 }
 
-TEST(MountingEulerJacobian, MatchesTheDerivativeOfTheRotation) {
-  std::mt19937 rng(1);
-  for (int trial = 0; trial < 100; ++trial) {
-    const Vec3 a = Uniform3(rng, 1.2);
-    const Vec3 x = Uniform3(rng, 10.0);
-    const Mat3 J = -math::Skew(math::DcmFromEuler(a) * x) * MountingEulerJacobian(a);
-    for (int k = 0; k < 3; ++k) {
-      Vec3 d = Vec3::Zero();
-      d[k] = 1e-6;
-      const Vec3 num = (math::DcmFromEuler(a + d) * x - math::DcmFromEuler(a - d) * x) / 2e-6;
-      EXPECT_LT((J.col(k) - num).norm(), 1e-8) << trial << " " << k;
-    }
-  }
-}
-
 TEST(ZeroVelocityFactor, ValueAndJacobian) {
   std::mt19937 rng(2);
   for (int trial = 0; trial < 20; ++trial) {

@@ -5,10 +5,13 @@
 //  - noise-free data: with every constraint on (and the mounting estimated) the smoother
 //    returns the truth, so the factors' conventions agree with the motion;
 //  - consumer and industrial noise (imu/ presets through ImuCorruptor, biases estimated):
-//    NHC + ZUPT + ZARU cut the drift of a 60 s outage bracketed by GNSS by a factor > 1.3
-//    (the smoother anchors both ends, so the IMU alone already does well) and of an
-//    open-ended one (the record ends in it, as every outage is for a forward filter) by > 5;
-//    the odometer cuts it further;
+//    NHC + ZUPT + ZARU cut the drift of a 60 s outage bracketed by GNSS by a factor > 2.5
+//    (the smoother anchors both ends, so the IMU alone already does well; with the
+//    constraints measured at the nodes only, 1 Hz here, the factor was 1.6-1.8: the
+//    constraints between the nodes carry the information of the KF's 10 Hz updates) and of
+//    an open-ended one (the record ends in it, as every outage is for a forward filter) by
+//    > 5; the odometer does not make it worse and cuts the along-track error where NHC
+//    leaves it;
 //  - a mounting 2 deg off in yaw and 1 deg in pitch is estimated within 0.2 deg (and within
 //    3 of its std), the odometer scale factor within 0.2 %;
 //  - still intervals detected inside Smooth match the true stops;
@@ -370,10 +373,14 @@ TEST_P(VehicleOutage, NhcAndZuptCutTheOutageDrift) {
               d0.max_along_m, d0.max_cross_m, d1.max_along_m, d1.max_cross_m, d2.max_along_m,
               d2.max_cross_m);
   EXPECT_GT(d0.max_outage_h_m, c.min_ratio * d1.max_outage_h_m);
-  EXPECT_LT(d2.max_outage_h_m, d1.max_outage_h_m);
+  // Bracketed, the drift with NHC is close to the GNSS-aided error at the outage's ends: the
+  // odometer adds little there; open-ended, it cuts the along-track drift.
+  EXPECT_LT(d2.max_outage_h_m, 1.05 * d1.max_outage_h_m + 0.01);
+  EXPECT_LT(d2.max_along_m, d1.max_along_m + 0.01);
   EXPECT_NEAR(r2.odometer_scale, sc.odometer_scale, 2e-3);
   // The detected stops (shrunk by the margin, smoother.h) are the true ones: the vehicle
-  // moves at less than 1 cm/s at their ends, and they miss less than a second of each stop.
+  // moves at less than 1 cm/s at their ends, and they miss less than the detector's window
+  // (1 s) and the two margins (0.3 s) of each stop.
   ASSERT_EQ(r1.still_intervals.size(), g.true_still.size());
   for (size_t k = 0; k < g.true_still.size(); ++k) {
     const ins::StillInterval& iv = r1.still_intervals[k];
@@ -386,14 +393,14 @@ TEST_P(VehicleOutage, NhcAndZuptCutTheOutageDrift) {
       g.motion->Speed(std::max(t, g.motion->t0_s()), &sigma, &speed, &sdot);
       EXPECT_LT(speed, 0.01) << k;
     }
-    EXPECT_GT(iv.t_end_s - iv.t_start_s, g.true_still[k].t_end_s - g.true_still[k].t_start_s - 1.0)
+    EXPECT_GT(iv.t_end_s - iv.t_start_s, g.true_still[k].t_end_s - g.true_still[k].t_start_s - 1.6)
         << k;
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Grades, VehicleOutage,
-                         ::testing::Values(OutageCase{"industrial", false, false, 1.3},
-                                           OutageCase{"consumer", false, false, 1.3},
+                         ::testing::Values(OutageCase{"industrial", false, false, 2.5},
+                                           OutageCase{"consumer", false, false, 2.5},
                                            OutageCase{"industrial", false, true, 5.0},
                                            OutageCase{"consumer", false, true, 5.0},
                                            OutageCase{"consumer", true, true, 5.0}));

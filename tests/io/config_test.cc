@@ -364,11 +364,16 @@ TEST(ObGinsConfigTest, ValuesAreConvertedToSi) {
   EXPECT_EQ(c.imu_columns, 8);
   EXPECT_TRUE(c.smoother.earth_rotation);
   ExpectVecNear(c.lever_arm_b_m, Vec3(-0.073, 0.302, 0.087));
-  ExpectVecNear(c.odometer.lever_arm_b_m, Vec3(-0.64, -0.628, 2.122));
-  ExpectVecNear(c.odometer.mounting_rpy_rad, Vec3(0, -0.30, -1.09) * kDeg);
-  EXPECT_TRUE(c.odometer.use);
-  ExpectVecNear(c.odometer.std_mps, Vec3::Constant(0.05));
-  EXPECT_DOUBLE_EQ(c.odometer.scale_std, 100e-6);
+  ExpectVecNear(c.vehicle.lever_arm_b_m, Vec3(-0.64, -0.628, 2.122));
+  ExpectVecNear(c.vehicle.mounting_rpy_rad, Vec3(0, -0.30, -1.09) * kDeg);
+  EXPECT_TRUE(c.vehicle.odometer.use);
+  EXPECT_DOUBLE_EQ(c.vehicle.odometer.std_mps, 0.05);
+  // OB_GINS's odometer is a vehicle-frame velocity: forward from the wheel, NHC across.
+  EXPECT_TRUE(c.vehicle.non_holonomic);
+  EXPECT_DOUBLE_EQ(c.vehicle.nhc_lateral_std_mps, 0.05);
+  EXPECT_DOUBLE_EQ(c.vehicle.nhc_vertical_std_mps, 0.05);
+  EXPECT_FALSE(c.vehicle.zero_velocity);
+  EXPECT_DOUBLE_EQ(c.vehicle.odometer.scale_std, 100e-6);
   // Scalars in imumodel apply to the three axes.
   ExpectVecNear(c.noise.arw, Vec3::Constant(0.1 * kDeg / 60.0));
   ExpectVecNear(c.noise.vrw, Vec3::Constant(0.1 / 60.0));
@@ -482,11 +487,33 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   c.smoother.compute_covariance = false;
   c.smoother.outlier_culling = true;
   c.smoother.sliding_window_nodes = 40;
-  c.odometer.use = true;
-  c.odometer.std_mps = vec(0.1) + Vec3::Constant(0.01);
-  c.odometer.scale_std = 1e-4 * u(rng);
-  c.odometer.lever_arm_b_m = vec(1.0);
-  c.odometer.mounting_rpy_rad = vec(0.01);
+  VehicleSettings& v = c.vehicle;
+  v.zero_velocity = u(rng) < 0.5;
+  v.zero_velocity_std_mps = 0.01 + 0.1 * u(rng);
+  v.zero_angular_rate = u(rng) < 0.5;
+  v.zero_angular_rate_std_rad_per_s = 1e-5 + 1e-3 * u(rng);
+  v.still_update_interval_s = 0.5 * u(rng);
+  v.still_margin_s = u(rng);
+  v.non_holonomic = u(rng) < 0.5;
+  v.nhc_lateral_std_mps = 0.01 + 0.3 * u(rng);
+  v.nhc_vertical_std_mps = 0.01 + 0.3 * u(rng);
+  v.nhc_interval_s = 0.5 * u(rng);
+  v.lever_arm_b_m = vec(1.0);
+  v.mounting_rpy_rad = vec(0.01);
+  v.estimate_mounting = u(rng) < 0.5;
+  v.mounting_std_rad = vec(0.1).cwiseAbs() + Vec3::Constant(0.001);
+  v.odometer.use = true;
+  v.odometer.std_mps = 0.01 + u(rng);
+  v.odometer.interval_s = 0.5 * u(rng);
+  v.odometer.scale_std = 1e-4 * u(rng);
+  StillDetectorSettings& d = v.still_detector;
+  d.window_s = 0.1 + 2.0 * u(rng);
+  d.false_alarm_probability = 1e-6 + 0.1 * u(rng);
+  d.vibration_accel_mps2 = u(rng);
+  d.vibration_gyro_rad_per_s = 0.01 * u(rng);
+  d.vibration_min_hz = 1.0 + 30.0 * u(rng);
+  d.min_still_s = u(rng);
+  d.max_speed_mps = 0.01 + u(rng);
   return c;
 }
 
@@ -575,11 +602,33 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     EXPECT_EQ(b.smoother.compute_covariance, a.smoother.compute_covariance);
     EXPECT_EQ(b.smoother.outlier_culling, a.smoother.outlier_culling);
     EXPECT_EQ(b.smoother.sliding_window_nodes, a.smoother.sliding_window_nodes);
-    EXPECT_EQ(b.odometer.use, a.odometer.use);
-    ExpectVecNear(b.odometer.std_mps, a.odometer.std_mps);
-    EXPECT_NEAR(b.odometer.scale_std, a.odometer.scale_std, 1e-18);
-    ExpectVecNear(b.odometer.lever_arm_b_m, a.odometer.lever_arm_b_m);
-    ExpectVecNear(b.odometer.mounting_rpy_rad, a.odometer.mounting_rpy_rad);
+    const VehicleSettings &va = a.vehicle, &vb = b.vehicle;
+    EXPECT_EQ(vb.zero_velocity, va.zero_velocity);
+    EXPECT_NEAR(vb.zero_velocity_std_mps, va.zero_velocity_std_mps, 1e-15);
+    EXPECT_EQ(vb.zero_angular_rate, va.zero_angular_rate);
+    EXPECT_NEAR(vb.zero_angular_rate_std_rad_per_s, va.zero_angular_rate_std_rad_per_s, 1e-15);
+    EXPECT_NEAR(vb.still_update_interval_s, va.still_update_interval_s, 1e-15);
+    EXPECT_NEAR(vb.still_margin_s, va.still_margin_s, 1e-15);
+    EXPECT_EQ(vb.non_holonomic, va.non_holonomic);
+    EXPECT_NEAR(vb.nhc_lateral_std_mps, va.nhc_lateral_std_mps, 1e-15);
+    EXPECT_NEAR(vb.nhc_vertical_std_mps, va.nhc_vertical_std_mps, 1e-15);
+    EXPECT_NEAR(vb.nhc_interval_s, va.nhc_interval_s, 1e-15);
+    ExpectVecNear(vb.lever_arm_b_m, va.lever_arm_b_m);
+    ExpectVecNear(vb.mounting_rpy_rad, va.mounting_rpy_rad);
+    EXPECT_EQ(vb.estimate_mounting, va.estimate_mounting);
+    ExpectVecNear(vb.mounting_std_rad, va.mounting_std_rad);
+    EXPECT_EQ(vb.odometer.use, va.odometer.use);
+    EXPECT_NEAR(vb.odometer.std_mps, va.odometer.std_mps, 1e-15);
+    EXPECT_NEAR(vb.odometer.interval_s, va.odometer.interval_s, 1e-15);
+    EXPECT_NEAR(vb.odometer.scale_std, va.odometer.scale_std, 1e-18);
+    const StillDetectorSettings &da = va.still_detector, &db = vb.still_detector;
+    EXPECT_NEAR(db.window_s, da.window_s, 1e-15);
+    EXPECT_NEAR(db.false_alarm_probability, da.false_alarm_probability, 1e-18);
+    EXPECT_NEAR(db.vibration_accel_mps2, da.vibration_accel_mps2, 1e-15);
+    EXPECT_NEAR(db.vibration_gyro_rad_per_s, da.vibration_gyro_rad_per_s, 1e-17);
+    EXPECT_NEAR(db.min_still_s, da.min_still_s, 1e-15);
+    EXPECT_NEAR(db.vibration_min_hz, da.vibration_min_hz, 1e-13);
+    EXPECT_NEAR(db.max_speed_mps, da.max_speed_mps, 1e-15);
   }
 }
 

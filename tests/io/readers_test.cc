@@ -297,6 +297,8 @@ TEST(GnssFileTest, EveryBadInputClassNamesFileLineAndExpectation) {
        "expected a position std > 0 m in column 6 (std_e), got 0"},
       {"negative_std", good + "101 30 114 20 0.1 0.1 -0.2\n", 2,
        "expected a position std > 0 m in column 7 (std_d), got -0.2"},
+      {"tiny_std", good + "101 30 114 20 0.1 0.1 1e-200\n", 2,
+       "expected a position std >= 0.0001 m (0.1 mm) in column 7 (std_d), got 1e-200"},
       {"nan_std", good + "101 30 114 20 nan 0.1 0.2\n", 2,
        "expected a finite number in column 5 (std_n), got 'nan'"},
       {"latitude", good + "101 91 114 20 0.1 0.1 0.2\n", 2,

@@ -235,6 +235,16 @@ TEST(RtklibPosTest, BadInput) {
   RtklibReadOptions floor;
   floor.min_std_m[1] = 0.02;
   EXPECT_EQ(ReadRtklibPos(path, floor).fixes.size(), 2u);
+  // A positive std too small to weight (its inverse square overflows near 1e-154 m) is
+  // refused like a zero one, and floored the same way.
+  Fix tiny = f;
+  tiny.second = 1.0;
+  std::string tiny_line = LineDeg(tiny);
+  tiny_line.replace(tiny_line.find(" 0.0100 "), 8, " 1e-200 ");
+  WriteText(path, kHeaderDeg + LineDeg(f) + tiny_line);
+  ExpectError([&] { ReadRtklibPos(path); },
+              {path + ":3:", "std >= 0.0001 m (0.1 mm)", "1e-200", "gnss_min_std_m"});
+  EXPECT_EQ(ReadRtklibPos(path, floor).fixes.size(), 2u);
   std::string line = LineDeg(f);
   line.replace(5, 2, "13");  // month 13
   WriteText(path, kHeaderDeg + line);

@@ -231,6 +231,34 @@ TEST(So3, DcmFromEulerIsZyxProduct) {
   EXPECT_GT((DcmFromEuler(Vec3(0.2, 0, 0)) * Vec3::UnitY()).z(), 0.0);
 }
 
+TEST(So3, EulerRateMatrixIsTheDerivativeOfTheRotation) {
+  // dR = [E da]x R: the rotation between R(a + d e_j) and R(a - d e_j), divided by 2 d, is
+  // column j of E; and R(a + da) x = R(a) x - [R(a) x]x E da to first order. Random angles
+  // over the whole range except near gimbal lock.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> a(-kPi, kPi), p(-1.4, 1.4), v(-10.0, 10.0);
+  const double eps = 1e-6;
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 rpy(a(rng), p(rng), a(rng));
+    const Vec3 x(v(rng), v(rng), v(rng));
+    const Mat3 E = EulerRateMatrix(rpy);
+    const Mat3 J = -Skew(DcmFromEuler(rpy) * x) * E;
+    for (int j = 0; j < 3; ++j) {
+      Vec3 d = Vec3::Zero();
+      d(j) = eps;
+      const Vec3 w =
+          LogSO3(DcmFromEuler(rpy + d) * DcmFromEuler(rpy - d).transpose()) / (2.0 * eps);
+      EXPECT_LT((w - E.col(j)).norm(), 1e-8) << i << " " << j;
+      const Vec3 num = (DcmFromEuler(rpy + d) * x - DcmFromEuler(rpy - d) * x) / (2.0 * eps);
+      EXPECT_LT((J.col(j) - num).norm(), 1e-7) << i << " " << j;
+    }
+  }
+  // Closed form at zero: the axes themselves; at yaw = 90 deg the pitch axis points west.
+  EXPECT_LT((EulerRateMatrix(Vec3::Zero()) - Mat3::Identity()).norm(), 1e-15);
+  EXPECT_LT((EulerRateMatrix(Vec3(0.3, 0.0, kPi / 2)).col(1) - Vec3(-1.0, 0.0, 0.0)).norm(),
+            1e-15);
+}
+
 TEST(So3, EulerRoundTripAwayFromGimbalLock) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> a(-kPi, kPi), p(-kPi / 2 + 1e-3, kPi / 2 - 1e-3);

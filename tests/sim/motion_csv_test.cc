@@ -126,6 +126,15 @@ TEST(GnssInsSimMotion, ErrorsNameFileAndLine) {
             std::string::npos);
   EXPECT_NE(message(Motion("32,120,0,0,0,0,0,0,0", "3,0,95,0,0,0,0,100,1\n")).find("pitch"),
             std::string::npos);
+  // Command types that are not 1-5, huge ones included (3e45 overflowed the int it was cast to;
+  // found by fuzz/motion_csv_fuzz).
+  for (const char* type : {"3E+45", "-1e300", "2.5", "0", "6", "nan"}) {
+    SCOPED_TRACE(type);
+    const std::string m =
+        message(Motion("32,120,0,0,0,0,0,0,0", std::string(type) + ",0,0,0,0,0,0,10,1\n"));
+    EXPECT_NE(m.find("bad.csv:4:"), std::string::npos) << m;
+    EXPECT_NE(m.find("expected a"), std::string::npos) << m;
+  }
   EXPECT_NE(message("hello\n1,2,3\n").find("bad.csv"), std::string::npos);
   EXPECT_THROW(LoadGnssInsSimMotion("/nonexistent/motion.csv"), Error);
 }

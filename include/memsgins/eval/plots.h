@@ -40,9 +40,11 @@ PlotResult PlotTrajectory(const std::string& png, const ins::Trajectory& truth,
 PlotResult PlotErrors(const std::string& png, const PlotSolution& solution,
                       const std::vector<TimeWindow>& outages);
 
-// Horizontal error of every solution against time on one panel (log scale), outages shaded.
+// Horizontal error of every solution against time on one panel (log scale), outages shaded
+// grey and the land-vehicle still intervals (ZUPT) green.
 PlotResult PlotHorizontalErrors(const std::string& png, const std::vector<PlotSolution>& solutions,
-                                const std::vector<TimeWindow>& outages);
+                                const std::vector<TimeWindow>& outages,
+                                const std::vector<TimeWindow>& still = {});
 
 // Per-outage maximum horizontal drift, one bar group per outage, one bar per solution.
 PlotResult PlotDriftBars(const std::string& png, const std::vector<std::string>& names,
@@ -58,10 +60,11 @@ struct BiasSeries {
 PlotResult PlotBiases(const std::string& png, const std::vector<BiasSeries>& series);
 
 // Without truth: the difference of each solution to a reference solution (horizontal and
-// vertical [m]) with the reference's 3-sigma, outages shaded.
+// vertical [m]) with the reference's 3-sigma, outages shaded grey, still intervals green.
 PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference,
                            const std::vector<PlotSolution>& others,
-                           const std::vector<TimeWindow>& outages);
+                           const std::vector<TimeWindow>& outages,
+                           const std::vector<TimeWindow>& still = {});
 
 // Monte Carlo figures. A named series of (x, y) points.
 struct NamedSeries {

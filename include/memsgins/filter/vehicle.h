@@ -18,8 +18,8 @@
 //   w           = w_est - dbg - R_bn [omega_ie]x phi,
 //   w x l       = w_est x l + [l]x dbg + [l]x R_bn [omega_ie]x phi,
 //   R_vb(a) u   = R_vb u + (E(a) da) x (R_vb u) = R_vb u - [v_v]x E(a) da,
-// E(a) = [Rz(yaw) Ry(pitch) e_x, Rz(yaw) e_y, e_z] the Euler-rate matrix of the ZYX angles
-// (d R_vb = [(E da)]x R_vb). Hence
+// E(a) = math::EulerRateMatrix(a) = [Rz(yaw) Ry(pitch) e_x, Rz(yaw) e_y, e_z], the
+// Euler-rate matrix of the ZYX angles (d R_vb = [(E da)]x R_vb). Hence
 //   d v_v / d phi   = R_vb (R_bn [v_n]x + [l]x R_bn [omega_ie]x),
 //   d v_v / d dv    = R_vb R_bn,
 //   d v_v / d dbg   = R_vb [l]x,
@@ -104,9 +104,6 @@ struct ConstraintVelocity {
 ConstraintVelocity VehicleFrameVelocity(const Mat3& R_nb, const Vec3& v_n, const Vec3& omega_eb_b,
                                         const Vec3& omega_ie_n, const Vec3& lever_arm_b,
                                         const Vec3& mounting_rpy);
-
-// E(a) of the file comment.
-Mat3 EulerRateMatrix(const Vec3& rpy);
 
 // Measurement matrices (file comment) in the layout of N states.
 template <int N>

@@ -160,14 +160,12 @@ class PriorFactor final : public ceres::SizedCostFunction<15, 3, 4, 3, 6> {
 // around the node less the node's bias guess and the Earth rate; its dependence on the
 // estimates, ~1e-3 rad/s x |l|, is far below the constraint std). Tangent Jacobians:
 //   d v_v / d delta = R_vb R_eb^T [v_e]x,   d v_v / d v_e = R_vb R_eb^T,
-//   d v_v / d a = -[v_v]x E(a),  E = [Rz(yaw) Ry(pitch) e_x, Rz(yaw) e_y, e_z]
+//   d v_v / d a = -[v_v]x E(a),  E = math::EulerRateMatrix(a)
 // (d(R x)/d roll = (Rz Ry e_x) x R x, and likewise; E is the Euler-rate matrix).
 Vec3 ConstraintPointVelocity(const Mat3& R_eb, const Vec3& v_e, const Vec3& mounting_rpy,
                              const Vec3& omega_eb_b, const Vec3& lever_arm_b,
                              Mat3* J_delta = nullptr, Mat3* J_v = nullptr,
                              Mat3* J_mounting = nullptr);
-// E(a) above.
-Mat3 MountingEulerJacobian(const Vec3& mounting_rpy);
 
 // Zero velocity at a node inside a still interval: r = v_e / sigma (ECEF axes, isotropic).
 // Parameters (v).
@@ -230,6 +228,100 @@ class OdometerFactor final : public ceres::SizedCostFunction<1, 4, 3, 3, 1> {
  private:
   double wheel_speed_;
   Vec3 omega_eb_b_, lever_b_;
+  double inv_std_;
+};
+
+// Constraints between nodes. The smoother's nodes come once per GNSS epoch (1 s, say), but a
+// constraint measured only there carries a tenth of the information of the KF's 10 Hz
+// updates. A time t = t_i + tau inside the interval of nodes i, i+1 is reached from node i
+// with the preintegration from t_i to t (Preintegration stopped at t, bias Jacobians at its
+// linearisation point (bg0, ba0)); with (1), (2) and (3) of preintegration.h to first order
+// in Omega (W = [Omega]x), p(tau) - p_i = v_i tau + R_i dP + g_i tau^2 / 2 in the Coriolis
+// integral, and the gravity g_i of node i held over the interval,
+//   R(tau) = Exp(-Omega tau) R_i dR_c,      dR_c = Exp(J_R_bg dbg) dR,
+//   v(tau) = c + y - W y2,   c = v_i + g_i tau - 2 W v_i tau - W g_i tau^2,
+//   y = R_i dV_c,   y2 = R_i (M1 + 2 dP),
+//   dV_c = dV + J_V_bg dbg + J_V_ba dba,    dbg = bg_i - bg0, dba = ba_i - ba0,
+// M1, dP taken at the linearisation point (they only appear times Omega, as in the IMU
+// factor). The neglected terms (Omega^2, the gravity gradient) stay below 1e-4 m/s over 1 s.
+// In the body at t, u = R(tau)^T v(tau) + w x l_b (w the body rate relative to the Earth at
+// t, a constant as for the node factors), v_v = R_vb(a) u. With E = Exp(-Omega tau),
+// z = R_i^T E^T v(tau):
+//   d u / d delta_i = dR_c^T R_i^T ([E^T v(tau)]x - E^T [y]x + E^T W [y2]x),
+//   d u / d v_i     = dR_c^T R_i^T E^T (I - 2 [Omega]x tau),
+//   d u / d bg      = dR_c^T [z]x Jr(-J_R_bg dbg) J_R_bg + dR_c^T R_i^T E^T R_i J_V_bg,
+//   d u / d ba      = dR_c^T R_i^T E^T R_i J_V_ba,
+//   d v_v / d x = R_vb d u / d x,   d v_v / d a = -[v_v]x E(a).
+struct IntervalPoint {
+  double tau_s = 0.0;  // t - t_i
+  Mat3 delta_R = Mat3::Identity();
+  Vec3 delta_v = Vec3::Zero();
+  Vec3 delta_p = Vec3::Zero(), moment1 = Vec3::Zero();  // dP, M1 (preintegration.h)
+  Mat3 J_R_bg = Mat3::Zero(), J_V_bg = Mat3::Zero(), J_V_ba = Mat3::Zero();
+  Vec3 gyro_bias_lin = Vec3::Zero(), accel_bias_lin = Vec3::Zero();
+  Vec3 gravity_e = Vec3::Zero();   // g at node i, ECEF [m/s^2]
+  Vec3 omega_e = Vec3::Zero();     // Earth rate (or zero without Earth rotation) [rad/s]
+  Vec3 omega_eb_b = Vec3::Zero();  // body rate relative to the Earth at t [rad/s]
+};
+// The point at the end of `pre` (a Preintegration from node i stopped at t).
+IntervalPoint MakeIntervalPoint(const Preintegration& pre, const Vec3& gravity_e,
+                                const Vec3& omega_e, const Vec3& omega_eb_b);
+// v_v at the point and its tangent Jacobians (above); J_b is 3 x 6 over (bg, ba).
+Vec3 IntervalConstraintVelocity(const IntervalPoint& point, const Vec3& lever_arm_b,
+                                const Mat3& R_eb_i, const Vec3& v_e_i, const Vec6& bias_i,
+                                const Vec3& mounting_rpy, Mat3* J_delta = nullptr,
+                                Mat3* J_v = nullptr, Eigen::Matrix<double, 3, 6>* J_b = nullptr,
+                                Mat3* J_mounting = nullptr);
+
+// The velocity at the point itself, v(tau) above (ECEF axes, relative to the Earth), with
+// d v / d delta_i = -[y]x + W [y2]x, d v / d v_i = I - 2 W tau, d v / d (bg, ba) =
+// R_i (J_V_bg, J_V_ba).
+Vec3 IntervalVelocity(const IntervalPoint& point, const Mat3& R_eb_i, const Vec3& v_e_i,
+                      const Vec6& bias_i, Mat3* J_delta = nullptr, Mat3* J_v = nullptr,
+                      Eigen::Matrix<double, 3, 6>* J_b = nullptr);
+
+// Zero velocity at a time between nodes i and i+1 inside a still interval:
+// r = v(tau) / sigma (IntervalVelocity). Parameters (q_i, v_i, b_i).
+class ZeroVelocityIntervalFactor final : public ceres::SizedCostFunction<3, 4, 3, 6> {
+ public:
+  ZeroVelocityIntervalFactor(const IntervalPoint& point, double std_mps);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  IntervalPoint point_;
+  double inv_std_;
+};
+
+// NHC at a time between nodes i and i+1: r = (v_v,y / sigma_lat, v_v,z / sigma_vert) of
+// IntervalConstraintVelocity. Parameters (q_i, v_i, b_i, a).
+class NonHolonomicIntervalFactor final : public ceres::SizedCostFunction<2, 4, 3, 6, 3> {
+ public:
+  // Throws memsgins::Error when a std is not positive and finite or the point is not finite.
+  NonHolonomicIntervalFactor(const IntervalPoint& point, const Vec3& lever_arm_b,
+                             double lateral_std_mps, double vertical_std_mps);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  IntervalPoint point_;
+  Vec3 lever_b_;
+  double inv_lat_, inv_vert_;
+};
+
+// Odometer at a time between nodes: r = (v_v,x - (1 + s) m) / sigma. Parameters
+// (q_i, v_i, b_i, a, s).
+class OdometerIntervalFactor final : public ceres::SizedCostFunction<1, 4, 3, 6, 3, 1> {
+ public:
+  OdometerIntervalFactor(const IntervalPoint& point, double wheel_speed_mps,
+                         const Vec3& lever_arm_b, double std_mps);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  IntervalPoint point_;
+  double wheel_speed_;
+  Vec3 lever_b_;
   double inv_std_;
 };
 

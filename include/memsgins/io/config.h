@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "memsgins/imu/error_model.h"
+#include "memsgins/ins/still_detector.h"
 #include "memsgins/io/imu_csv.h"
 #include "memsgins/math/so3.h"
 
@@ -149,12 +150,55 @@ struct AlignmentSettings {
   double min_still_s = 5.0;         // shorter still starts are not used for levelling
 };
 
+// Wheel speed from the IMU file's odometer column(s) (imu_columns 8 or 9).
 struct OdometerSettings {
-  bool use = false;                      // the IMU file has wheel-speed columns and they are used
-  Vec3 std_mps = Vec3::Constant(0.1);    // vehicle-frame velocity std
-  double scale_std = 0.0;                // odometer scale-factor std, dimensionless
-  Vec3 lever_arm_b_m = Vec3::Zero();     // wheel in body FRD [m]
+  bool use = false;          // the IMU file has wheel-speed columns and they are used
+  double std_mps = 0.1;      // forward-speed std of one update
+  double interval_s = 0.1;   // KF update interval (0 = every IMU epoch)
+  double scale_std = 0.0;    // prior std of the scale-factor error, dimensionless; 0 = held at 0
+};
+
+// Overrides of the still detector (ins/still_detector.h; the defaults are its own).
+struct StillDetectorSettings {
+  double window_s = ins::StillDetectorOptions{}.window_s;
+  double false_alarm_probability = ins::StillDetectorOptions{}.false_alarm_probability;
+  // Engine vibration accepted as still: RMS per axis, and its lowest frequency.
+  double vibration_accel_mps2 = ins::StillDetectorOptions{}.vibration_accel_mps2;
+  double vibration_gyro_rad_per_s = ins::StillDetectorOptions{}.vibration_gyro_rad_per_s;
+  double vibration_min_hz = ins::StillDetectorOptions{}.vibration_min_hz;
+  double min_still_s = ins::StillDetectorOptions{}.min_still_s;
+  // Velocity veto: a record where the first-pass (GNSS-aided) solution moves faster than
+  // this, beyond 3 of its std, is not still.
+  double max_speed_mps = ins::StillDetectorOptions{}.max_speed_mps;
+};
+
+// Land-vehicle constraints (filter/vehicle.h, graph/smoother.h), all off by default. The
+// vehicle frame is forward-right-down along the vehicle; the IMU body sits in it with
+// R_vb = DcmFromEuler(mounting_rpy_rad); the constraint point (rear-axle middle, the
+// odometer wheel) is at lever_arm_b_m from the IMU centre. CLI: --vehicle car | none.
+struct VehicleSettings {
+  bool zero_velocity = false;  // ZUPT inside the detected still intervals
+  double zero_velocity_std_mps = 0.02;
+  bool zero_angular_rate = false;  // ZARU inside the still intervals
+  double zero_angular_rate_std_rad_per_s = 1e-4;
+  double still_update_interval_s = 0.1;  // KF interval of ZUPT / ZARU
+  double still_margin_s = 0.3;           // still intervals shrunk by this at both ends
+
+  bool non_holonomic = false;  // NHC: no lateral / vertical velocity at the constraint point
+  double nhc_lateral_std_mps = 0.1;
+  double nhc_vertical_std_mps = 0.1;
+  double nhc_interval_s = 0.1;  // interval of the KF updates and of the smoother's factors
+
+  Vec3 lever_arm_b_m = Vec3::Zero();     // IMU centre -> constraint point, body FRD [m]
   Vec3 mounting_rpy_rad = Vec3::Zero();  // IMU-to-vehicle angles (OB_GINS bodyangle)
+  bool estimate_mounting = false;        // pitch and yaw estimated (roll is not observable)
+  Vec3 mounting_std_rad = Vec3::Constant(0.08726646259971647);  // their prior std (5 deg)
+
+  OdometerSettings odometer;
+  StillDetectorSettings still_detector;
+
+  bool Still() const { return zero_velocity || zero_angular_rate; }
+  bool Any() const { return Still() || non_holonomic || odometer.use; }
 };
 
 struct ProcessingConfig {
@@ -192,9 +236,16 @@ struct ProcessingConfig {
   OutageSettings outages;
   FilterSettings filter;
   SmootherSettings smoother;
-  OdometerSettings odometer;
+  VehicleSettings vehicle;
   AlignmentSettings alignment;
 };
+
+// `memsgins ... --vehicle car` for any configuration kind: ZUPT, ZARU and NHC on and the
+// mounting's pitch and yaw estimated, every other vehicle value as configured (or its
+// default, docs/CONFIG.md); "none" switches every vehicle constraint off, the odometer
+// included. Throws memsgins::Error naming the valid presets for another name.
+void ApplyVehiclePreset(const std::string& name, ProcessingConfig* config);
+std::vector<std::string> VehiclePresetNames();
 
 // Reads and validates a configuration, detecting its kind: a top-level "memsgins" key (the
 // format version) = memsgins; "imupath" = KF-GINS; "imufile" = OB_GINS. Relative paths resolve

@@ -7,7 +7,8 @@
 //
 // Same text rules as the IMU reader (io/imu_file.h). Checked besides: latitude in [-90, 90],
 // longitude in [-180, 360) (kept in (-pi, pi]), height in [-10 km, 1000 km], every std
-// finite and > 0 (a zero std is the classic cause of NaN solutions downstream).
+// finite and >= kMinGnssStdM (a zero std is the classic cause of NaN solutions downstream;
+// a std of 1e-200 m is as bad: its inverse square overflows, the smoother's cost is inf).
 #pragma once
 
 #include <limits>
@@ -16,6 +17,10 @@
 #include "memsgins/ins/measurements.h"
 
 namespace memsgins::io {
+
+// The smallest GNSS position std the readers accept, 0.1 mm: no GNSS position is known
+// better, and the weights 1 / std^2 of every estimator stay far from overflow.
+constexpr double kMinGnssStdM = 1e-4;
 
 struct GnssReadOptions {
   // Time window [start_s, end_s], inclusive. Reading stops at the first fix after end_s.

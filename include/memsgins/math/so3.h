@@ -45,6 +45,13 @@ Quat QuatFromEuler(const Vec3& rpy);
 Vec3 EulerFromDcm(const Mat3& R_nb);
 Vec3 EulerFromQuat(const Quat& q_nb);
 
+// Euler-rate matrix of the ZYX angles a = (roll, pitch, yaw): the angular velocity, in the
+// outer frame (n of R_nb), that the angle rates produce, so that with R = DcmFromEuler(a)
+//   dR = [E(a) da]x R,     E(a) = [Rz(yaw) Ry(pitch) e_x, Rz(yaw) e_y, e_z]
+// (column j is the axis about which angle j turns, expressed in the outer frame). To first
+// order R(a + da) x = R(a) x - [R(a) x]x E(a) da for any vector x. Singular at pitch = +-pi/2.
+Mat3 EulerRateMatrix(const Vec3& rpy);
+
 // Quaternion with non-negative scalar part, unit norm.
 Quat Canonical(const Quat& q);
 

@@ -13,14 +13,17 @@ struct FilterArgs {
   std::string config_path;
   std::string out_dir;  // empty = the configuration's output folder
   bool rts = false;
+  std::string vehicle;  // --vehicle car | none (io::ApplyVehiclePreset); empty = as configured
 };
 // memsgins filter: DIR/kf.nav, kf_std.txt, kf_imu_errors.txt (+ rts.* with rts), and
-// DIR/summary.json when the configuration names a truth. Returns the process exit code.
+// DIR/summary.json when the configuration names a truth or vehicle constraints are on (with
+// ZUPT / ZARU also DIR/still_intervals.txt). Returns the process exit code.
 int RunFilterCommand(const FilterArgs& args);
 
 struct SmoothArgs {
   std::string config_path;
   std::string out_dir;
+  std::string vehicle;
 };
 // memsgins smooth: the KF (and RTS when the smoother starts from it) for the initial guess,
 // then the factor-graph smoother: DIR/fg.nav, fg_std.txt, fg_imu_errors.txt, and with a
@@ -30,6 +33,7 @@ int RunSmoothCommand(const SmoothArgs& args);
 struct CompareArgs {
   std::string config_path;
   std::string out_dir;
+  std::string vehicle;
 };
 // memsgins compare: KF, RTS and the smoother on the same data; the table on the terminal,
 // DIR/comparison.json, DIR/report.md with its figures, and every estimator's files.
@@ -39,7 +43,13 @@ int RunCompareCommand(const CompareArgs& args);
 std::string FormatTable(const std::vector<const Solution*>& solutions,
                         const std::vector<std::optional<Score>>& scores);
 
-// Loads the configuration and resolves the output folder (the override, else the config's).
-io::ProcessingConfig LoadConfigFor(const std::string& config_path, const std::string& out_dir);
+// Loads the configuration, resolves the output folder (the override, else the config's) and
+// applies a --vehicle preset when one is named (io::ApplyVehiclePreset).
+io::ProcessingConfig LoadConfigFor(const std::string& config_path, const std::string& out_dir,
+                                   const std::string& vehicle = "");
+
+// The land-vehicle outputs shared by the commands: DIR/still_intervals.txt (with ZUPT /
+// ZARU) and a log line per estimator with its mounting / odometer-scale estimate.
+void WriteVehicleOutputs(const JobData& data, const std::vector<const Solution*>& solutions);
 
 }  // namespace memsgins::pipeline

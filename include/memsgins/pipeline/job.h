@@ -13,6 +13,7 @@
 #include "memsgins/imu/imu_sample.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
+#include "memsgins/ins/still_detector.h"
 #include "memsgins/io/config.h"
 #include "memsgins/io/solution_files.h"
 
@@ -31,6 +32,10 @@ struct JobData {
   ins::NavState initial;          // the IMU centre at imu.front().t_s
   bool compensated = false;       // calibration values removed from the increments
   std::string alignment;          // the alignment method, empty when the attitude was given
+  // Land vehicles with ZUPT or ZARU (config.vehicle.Still()): the still intervals both
+  // estimators use (DetectStillIntervals), and the time their detection took.
+  std::vector<ins::StillInterval> still_intervals;
+  double still_detection_s = 0.0;
 };
 
 // Reads and checks every input of the configuration. Throws memsgins::Error.
@@ -38,6 +43,26 @@ JobData LoadJob(const io::ProcessingConfig& config);
 // The same from data already in memory (the Monte Carlo driver's simulated sets).
 JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
                    ins::Trajectory truth);
+
+// The still intervals of a job for ZUPT / ZARU. No IMU test can tell standing still from
+// driving at constant speed on a smooth road (ins/still_detector.h), so the detection has two
+// passes: the KF and its RTS pass with every configured vehicle constraint except ZUPT and
+// ZARU give the sensor biases and the speed with its std; then ins::DetectStill runs on the
+// IMU less those biases (their remaining std as the detector's bias prior), with that speed
+// as the reference-speed veto and config.vehicle.still_detector's settings. Without GNSS the
+// first pass is skipped (no veto, biases as configured). PrepareJob calls this when ZUPT or
+// ZARU is on.
+std::vector<ins::StillInterval> DetectStillIntervals(const JobData& data);
+
+// DIR/still_intervals.txt: a header naming the columns, then one interval a line,
+// `t_start_s t_end_s duration_s` (GPS seconds of week; the KF and the smoother shrink each
+// by vehicle.still_margin_s at both ends before use).
+void WriteStillIntervals(const std::string& path, const std::vector<ins::StillInterval>& intervals);
+
+// The vehicle block of summary.json / comparison.json: the constraints switched on, the still
+// intervals (count, total duration, file) and the detection time; null when no vehicle
+// constraint is on.
+nlohmann::json VehicleJson(const JobData& data);
 
 // Imposed outage windows inside [t0, t1]: the explicit ones, then the periodic ones.
 std::vector<eval::TimeWindow> ExpandOutages(const io::OutageSettings& outages, double t0_s,
@@ -51,7 +76,9 @@ struct Solution {
   std::vector<io::StateStdRecord> std_records;
   std::vector<io::ImuErrorRecord> sensor_records;
   double seconds = 0.0;                      // wall time of this estimator
-  nlohmann::json diagnostics = nlohmann::json::object();  // estimator-specific statistics
+  // Estimator-specific statistics; with land-vehicle constraints diagnostics["vehicle"] holds
+  // the update / factor counts and the estimated mounting angles [deg] and odometer scale.
+  nlohmann::json diagnostics = nlohmann::json::object();
 };
 
 // Writes DIR/<name>.nav, DIR/<name>_std.txt, DIR/<name>_imu_errors.txt.

@@ -22,6 +22,7 @@ struct MonteCarloArgs {
   int only_run = -1;            // >= 0: run just this index, no aggregation
   bool aggregate_only = false;
   bool smoother = true;         // also run the factor-graph smoother
+  std::string vehicle;          // --vehicle car | none for every run (empty: as simulated)
 };
 
 int RunMonteCarloCommand(const MonteCarloArgs& args);

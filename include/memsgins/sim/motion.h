@@ -91,6 +91,10 @@ struct MotionProfile {
   std::array<MotionChannel, kNumChannels> channels;
   // Spans during which the motion definition marks GNSS invisible (gnss-ins-sim column 9).
   std::vector<TimeSpan> gnss_blocked;
+  // The channels describe the vehicle frame v (forward-right-down along the vehicle); the
+  // IMU body b is mounted in it with R_vb = DcmFromEuler(imu_mounting_rpy_rad), so that
+  // R_nb = R_nv R_vb (the IMU at the vehicle's reference point). Zero: the IMU is the vehicle.
+  Vec3 imu_mounting_rpy_rad = Vec3::Zero();
 
   MotionSample At(double t_s) const;
   // All knots of all channels strictly inside (a, b), sorted, duplicates removed.

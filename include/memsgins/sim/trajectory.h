@@ -1,7 +1,8 @@
 // The reference trajectory of a motion profile, and the exact inertial quantities along it.
 //
-// Attitude and velocity follow in closed form from the profile: R_nb = DcmFromEuler(rpy(t)),
-// v_n = R_nb v_b(t). The position is the solution of
+// Attitude and velocity follow in closed form from the profile: R_nv = DcmFromEuler(rpy(t)),
+// v_n = R_nv v_v(t) for the vehicle frame v of the channels, and the IMU body
+// R_nb = R_nv R_vb with the profile's mounting R_vb (identity by default: b = v). The position is the solution of
 //   d(lat)/dt = v_N / (M + h),  d(lon)/dt = v_E / ((N + h) cos lat),  dh/dt = -v_D
 // integrated with classical RK4 on a fixed grid (every step_s, t = 0 on a node) and read
 // between nodes by cubic Hermite interpolation with the exact derivative at the nodes. The
@@ -72,6 +73,8 @@ class ReferenceTrajectory {
   void Inertial(const MotionSample& m, const Vec3& llh, const Vec3& g_n, TrueState* s) const;
   // Grid index j (node time j * step_s) -> storage index.
   double first_node_s_ = 0.0;
+  Mat3 R_vb_ = Mat3::Identity();  // the IMU mounting (MotionProfile)
+  bool mounted_ = false;          // R_vb_ is not the identity
   MotionProfile profile_;
   double step_s_;
   std::vector<Vec3> llh_;
