@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 
 #include "memsgins/error.h"
@@ -60,6 +61,28 @@ std::string FormatTable(const std::vector<const Solution*>& sols,
   return t;
 }
 
+// Wall and process CPU seconds of the stages of a command, for summary.json (the CPU figure
+// separates a command's own cost from the load of a shared machine).
+class StageTimes {
+ public:
+  StageTimes() : wall_(std::chrono::steady_clock::now()), cpu_(std::clock()) {}
+  void End(const std::string& stage) {
+    const auto wall = std::chrono::steady_clock::now();
+    const std::clock_t cpu = std::clock();
+    stages_.push_back({{"stage", stage},
+                       {"wall_s", std::chrono::duration<double>(wall - wall_).count()},
+                       {"cpu_s", static_cast<double>(cpu - cpu_) / CLOCKS_PER_SEC}});
+    wall_ = wall;
+    cpu_ = cpu;
+  }
+  const nlohmann::json& Json() const { return stages_; }
+
+ private:
+  std::chrono::steady_clock::time_point wall_;
+  std::clock_t cpu_;
+  nlohmann::json stages_ = nlohmann::json::array();
+};
+
 void WriteVehicleOutputs(const JobData& data, const std::vector<const Solution*>& solutions) {
   const io::VehicleSettings& v = data.config.vehicle;
   if (!v.Any()) return;
@@ -92,15 +115,19 @@ void WriteVehicleOutputs(const JobData& data, const std::vector<const Solution*>
 int RunFilterCommand(const FilterArgs& args) {
   Log& log = Log::Get();
   const auto t0 = std::chrono::steady_clock::now();
+  StageTimes stages;
   const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
   const JobData data = LoadJob(cfg);
+  stages.End("read");
   log.Info("memsgins filter: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} outages",
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
            data.imu.back().t_s - data.imu.front().t_s, data.gnss.size(), data.outages.size());
   const FilterOutputs f = RunFilter(data, args.rts);
+  stages.End(args.rts ? "kf+rts" : "kf");
   const std::string& dir = cfg.paths.output_dir;
   WriteSolution(f.kf, dir, data);
   if (f.rts) WriteSolution(*f.rts, dir, data);
+  stages.End("write");
 
   std::vector<const Solution*> sols = {&f.kf};
   if (f.rts) sols.push_back(&*f.rts);
@@ -120,8 +147,10 @@ int RunFilterCommand(const FilterArgs& args) {
     if (scores.back()) e["errors"] = ScoreToJson(*scores.back());
     summary["estimators"][s->name] = e;
   }
+  stages.End("score");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["total_seconds"] = total;
+  summary["stages"] = stages.Json();
   if (!data.truth.empty() || cfg.vehicle.Any()) {
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
@@ -153,18 +182,24 @@ const Solution& InitialGuessFor(const io::ProcessingConfig& cfg, const FilterOut
 int RunSmoothCommand(const SmoothArgs& args) {
   Log& log = Log::Get();
   const auto t0 = std::chrono::steady_clock::now();
+  StageTimes stages;
   const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
   const JobData data = LoadJob(cfg);
+  stages.End("read");
   log.Info("memsgins smooth: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used",
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
            data.imu.back().t_s - data.imu.front().t_s, data.gnss.size());
   const bool need_rts = cfg.smoother.init_from == io::SmootherInit::kRts;
   const FilterOutputs f = RunFilter(data, need_rts);
+  stages.End(need_rts ? "kf+rts" : "kf");
   Solution fg = RunSmoother(data, InitialGuessFor(cfg, f));
+  stages.End("smoother");
   const std::string& dir = cfg.paths.output_dir;
   WriteSolution(fg, dir, data);
   WriteVehicleOutputs(data, {&fg});
+  stages.End("write");
   const std::optional<Score> sc = ScoreSolution(fg, data);
+  stages.End("score");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!data.truth.empty() || cfg.vehicle.Any()) {
     nlohmann::json summary;
@@ -173,6 +208,7 @@ int RunSmoothCommand(const SmoothArgs& args) {
     summary["estimators"]["fg"] = EstimatorJson(fg, sc);
     summary["initial_guess"] = InitialGuessFor(cfg, f).name;
     summary["total_seconds"] = total;
+    summary["stages"] = stages.Json();
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
   log.Info("{}", FormatTable({&fg}, {sc}));
