@@ -182,6 +182,13 @@ ImuCsvData ReadImuCsv(const std::string& path, const ImuCsvReadOptions& options)
       case ImuTimeSystem::kUnixUtc:
       case ImuTimeSystem::kUnixGps: {
         const double leap = f.time_system == ImuTimeSystem::kUnixUtc ? f.leap_seconds : 0.0;
+        // UNIX seconds between 1980 and 2200 (and so within int64 range).
+        if (!(raw_t >= 315964800.0 && raw_t <= 7258118400.0)) {
+          throw InputError(path, lines.line_number(),
+                           fmt::format("expected a UNIX time in seconds (1980 to 2200) in column "
+                                       "{}, got {}",
+                                       f.time_column, raw_t));
+        }
         // Whole seconds and fraction apart, so that the 1e9 s of UNIX time cost no digits of
         // the fraction.
         int64_t whole = static_cast<int64_t>(std::floor(raw_t));

@@ -193,7 +193,7 @@ RtklibData ReadRtklibPos(const std::string& path, const RtklibReadOptions& optio
   };
   auto integer = [&](std::string_view s, int k, const char* name) {
     double v = 0.0;
-    if (!internal::ParseField(s, &v) || v != std::floor(v)) {
+    if (!internal::ParseField(s, &v) || v != std::floor(v) || std::abs(v) > 1e9) {
       fail(fmt::format("expected an integer in field {} ({}), got '{}'", k + 1, name,
                        std::string(s.substr(0, 40))));
     }
