@@ -748,7 +748,11 @@ KfResult ForwardFilter<N>::Run() {
 
   const double interval = opt_.covariance_interval_s;
   const bool vehicle_on = opt_.vehicle.Any();
+  const size_t progress_every = std::max<size_t>(1, n_imu / 100);
   for (size_t i = i0 + 1; i < n_imu; ++i) {
+    if (opt_.progress && i % progress_every == 0) {
+      opt_.progress(static_cast<double>(i) / static_cast<double>(n_imu));
+    }
     const imu::ImuSample& cur_raw = imu_[i];
     const double dt = cur_raw.t_s - imu_[i - 1].t_s;
     if (!(dt > 0.0) || !std::isfinite(dt)) {

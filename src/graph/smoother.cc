@@ -294,6 +294,7 @@ std::vector<Preintegration> PreintegrateIntervals(const SmootherInput& in,
   std::vector<Preintegration> out;
   out.reserve(t_nodes.size() - 1);
   size_t node = 1;
+  const size_t progress_every = std::max<size_t>(1, imu.size() / 100);
   auto open = [&](const imu::ImuSample& p, double p_dt) {
     const Vec6& b = lin_bias[node - 1];
     out.emplace_back(in.noise, b.head<3>(), b.tail<3>(), p, p_dt, popt);
@@ -325,6 +326,9 @@ std::vector<Preintegration> PreintegrateIntervals(const SmootherInput& in,
       ++k;
       if (k >= imu.size()) throw Error("smoother: IMU data ends before the last node");
       record = imu[k];
+      if (opt.progress && k % progress_every == 0) {
+        opt.progress("preintegration", static_cast<double>(k) / static_cast<double>(imu.size()));
+      }
     }
   }
   return out;
@@ -889,6 +893,17 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
   sopt.num_threads = std::max(1, options.num_threads);
   sopt.minimizer_progress_to_stdout = options.verbose;
   sopt.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  // Solver iterations to the progress display.
+  struct ProgressCallback : public ceres::IterationCallback {
+    const SmootherOptions* options = nullptr;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+      options->progress("solver", std::min(1.0, static_cast<double>(it.iteration) /
+                                                     std::max(1, options->max_iterations)));
+      return ceres::SOLVER_CONTINUE;
+    }
+  } progress_callback;
+  progress_callback.options = &options;
+  if (options.progress) sopt.callbacks.push_back(&progress_callback);
   ceres::Solver::Summary summary;
   for (int round = 0;; ++round) {
     ceres::Solve(sopt, &problem, &summary);
@@ -897,6 +912,12 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
     ++result.solves;
     if (!summary.IsSolutionUsable()) {
       throw Error("smoother: Ceres failed: " + summary.message);
+    }
+    if (!std::isfinite(summary.initial_cost) || !std::isfinite(summary.final_cost)) {
+      throw Error("smoother: the cost is not finite (initial " +
+                  std::to_string(summary.initial_cost) + ", final " +
+                  std::to_string(summary.final_cost) +
+                  "): a GNSS std or a noise figure near zero, or a non-finite initial guess");
     }
     if (round >= options.max_repropagation_rounds) break;
     int moved = 0;

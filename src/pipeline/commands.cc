@@ -192,9 +192,22 @@ int RunSmoothCommand(const SmoothArgs& args) {
   const bool need_rts = cfg.smoother.init_from == io::SmootherInit::kRts;
   const FilterOutputs f = RunFilter(data, need_rts);
   stages.End(need_rts ? "kf+rts" : "kf");
-  Solution fg = RunSmoother(data, InitialGuessFor(cfg, f));
-  stages.End("smoother");
   const std::string& dir = cfg.paths.output_dir;
+  std::optional<Solution> fg_or_none;
+  try {
+    fg_or_none = RunSmoother(data, InitialGuessFor(cfg, f));
+  } catch (const Error& e) {
+    // Keep what the forward pass gives: write the KF (and RTS) result, say what to try.
+    WriteSolution(f.kf, dir, data);
+    if (f.rts) WriteSolution(*f.rts, dir, data);
+    log.Warn("the smoother failed ({}); the {} result{} written to {} instead. Try "
+              "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger "
+              "initial attitude std.",
+              e.what(), f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir);
+    return 3;
+  }
+  Solution& fg = *fg_or_none;
+  stages.End("smoother");
   WriteSolution(fg, dir, data);
   WriteVehicleOutputs(data, {&fg});
   stages.End("write");

@@ -86,7 +86,8 @@ int RunCompareCommand(const CompareArgs& args) {
     // The KF and RTS results are already written: report and carry on with them.
     fg_failure = e.what();
     log.Warn("the smoother failed ({}); the KF and RTS results are written. Try "
-             "smoother.max_iterations higher or init_from: rts.", fg_failure);
+             "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger initial "
+             "attitude std.", fg_failure);
   }
 
   std::vector<const Solution*> sols = {&f.kf, &*f.rts};

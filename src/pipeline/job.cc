@@ -60,8 +60,10 @@ std::vector<eval::TimeWindow> ExpandOutages(const io::OutageSettings& o, double 
 JobData LoadJob(const io::ProcessingConfig& config) {
   // The readers the configuration's input formats select, and the checks across files
   // (io/inputs.h); their warnings (IMU gaps bridged, GNSS outside the IMU span) go to the user.
-  io::InputData in = io::ReadInputs(config);
   Log& log = Log::Get();
+  log.Progress("reading inputs", 0.0);
+  io::InputData in = io::ReadInputs(config);
+  log.EndProgress();
   for (const std::string& w : in.warnings) log.Warn("{}", w);
   for (const std::string& n : in.notes) log.Detail("{}", n);
   log.Detail("read {} IMU records from {}, {} GNSS fixes, {} truth epochs", in.imu.size(),
@@ -445,6 +447,9 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
   FilterOutputs out;
   filter::KfOptions opt = MakeKfOptions(data.config);
   opt.store_for_rts = rts;
+  if (log.ProgressEnabled()) {
+    opt.progress = [&log](double f) { log.Progress("forward KF", f); };
+  }
   const io::VehicleSettings& veh = data.config.vehicle;
   opt.vehicle = MakeVehicleOptions(veh, data.still_intervals, true);
   const auto t0 = Clock::now();

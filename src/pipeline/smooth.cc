@@ -100,8 +100,15 @@ Solution RunSmoother(const JobData& data, const Solution& guess) {
   in.prior.accel_bias_std = or_inf(c.initial_std.accel_bias_mps2);
 
   if (c.vehicle.Still()) in.still_intervals = data.still_intervals;
-  const graph::SmootherOptions opt = MakeOptions(c);
+  graph::SmootherOptions opt = MakeOptions(c);
+  Log& log = Log::Get();
+  if (log.ProgressEnabled()) {
+    opt.progress = [&log](const std::string& stage, double f) {
+      log.Progress("smoother: " + stage, f);
+    };
+  }
   const graph::SmootherResult r = graph::Smooth(in, opt);
+  log.EndProgress();
   Solution s;
   s.name = "fg";
   s.seconds = r.total_time_s;
@@ -161,8 +168,11 @@ Solution RunSmoother(const JobData& data, const Solution& guess) {
   if (!r.converged) {
     Log::Get().Warn(
         "the smoother did not converge in {} iterations ({}): try smoother.max_iterations "
-        "higher, a better initial attitude, or init_from: rts",
-        r.iterations, r.solver_report);
+        "higher{}",
+        r.iterations, r.solver_report,
+        c.smoother.init_from == io::SmootherInit::kRts
+            ? ", a better initial attitude (or its std larger), or smoother.robust_loss: cauchy"
+            : ", smoother.init_from: rts, or a better initial attitude");
   }
   return s;
 }

@@ -214,7 +214,7 @@ TEST_F(CliTest, VerboseRunOnATerminalAddsDetail) {
 // Progress lines on a terminal ("stage  42 %" rewritten in place with '\r') for the long
 // stages: reading, filtering, preintegration, solver iterations (issue 7, item 5).
 // Disabled: pipeline::Log::Progress exists but no stage of the pipeline calls it yet.
-TEST_F(CliTest, DISABLED_ProgressIsShownOnATerminal) {
+TEST_F(CliTest, ProgressIsShownOnATerminal) {
   SKIP_WITHOUT_PSEUDO_TERMINALS();
   ConfigAt(ConfigLine("  enabled: false")) = "  enabled: true";
   WriteAll();

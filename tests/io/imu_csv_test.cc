@@ -240,6 +240,17 @@ TEST(ImuCsvTest, BadInput) {
   m = o;
   m.nominal_rate_hz = 0.0;
   ExpectError([&] { ReadImuCsv(path, m); }, {"nominal IMU rate"});
+  // UNIX times outside 1980-2200, up to 1e308 (which overflowed the int64 it was cast to:
+  // found by fuzz/imu_csv_fuzz), are refused with their line, on both UNIX scales.
+  for (const ImuTimeSystem scale : {ImuTimeSystem::kUnixUtc, ImuTimeSystem::kUnixGps}) {
+    m = o;
+    m.format.time_system = scale;
+    for (const char* t : {"1e308", "-1e308", "315964799", "7258118401"}) {
+      SCOPED_TRACE(t);
+      WriteText(path, "1756402240.961,0,0,0,0,0,0\n" + std::string(t) + ",0,0,0,0,0,0\n");
+      ExpectError([&] { ReadImuCsv(path, m); }, {path + ":2:", "expected a UNIX time"});
+    }
+  }
 }
 
 }  // namespace

@@ -257,6 +257,17 @@ TEST(RtklibPosTest, BadInput) {
   ExpectError([&] { ReadRtklibPos(path); }, {path + ":3:", "duplicated epoch"});
   WriteText(path, std::string(kHeaderDeg) + "2025/08/28 17:30:00.000 40.0 -105.0 10.0 1 12\n");
   ExpectError([&] { ReadRtklibPos(path); }, {path + ":2:", "at least 10 fields", "got 7"});
+  // Integer fields far beyond int (Q = 2.3556e9 overflowed the int it was cast to: found by
+  // fuzz/rtklib_pos_fuzz) are refused with their field.
+  for (const char* q : {"2.3556e9", "-1e300", "1e10"}) {
+    SCOPED_TRACE(q);
+    std::string big = LineDeg(f);
+    const size_t at = big.find(" 1 12 ");  // Q = 1, ns = 12
+    ASSERT_NE(at, std::string::npos);
+    big.replace(at, 3, std::string(" ") + q + " ");
+    WriteText(path, kHeaderDeg + big);
+    ExpectError([&] { ReadRtklibPos(path); }, {path + ":2:", "expected an integer", "(Q)"});
+  }
   f.q = 5;
   WriteText(path, kHeaderDeg + LineDeg(f));
   RtklibReadOptions q12;

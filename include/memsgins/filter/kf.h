@@ -39,6 +39,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "memsgins/filter/error_state.h"
@@ -86,6 +87,9 @@ struct KfOptions {
   std::vector<OutageWindow> gnss_outages;
   bool store_for_rts = true;
   ins::StrapdownOptions strapdown;
+  // Called with the fraction of the IMU records processed, about every 1 % (for a progress
+  // display); empty = none.
+  std::function<void(double fraction)> progress;
   // Land-vehicle updates (filter/vehicle.h), all off by default. With estimate_mounting or an
   // estimated odometer scale the filter runs the 27-state layout.
   VehicleOptions vehicle;

@@ -27,6 +27,8 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "memsgins/imu/error_model.h"
@@ -143,6 +145,9 @@ struct SmootherOptions {
   double parameter_tolerance = 1e-14;  // relative to |x|, and ECEF positions are ~6.4e6 m
   int num_threads = 1;
   bool verbose = false;  // Ceres progress to stdout
+  // Called with a stage name ("preintegration", "solver") and its fraction done (the solver's:
+  // iterations over max_iterations); empty = none.
+  std::function<void(const std::string& stage, double fraction)> progress;
   // Outputs.
   CovarianceMethod covariance = CovarianceMethod::kBlockTridiagonal;
   bool dense_output = true;
