@@ -748,10 +748,13 @@ KfResult ForwardFilter<N>::Run() {
 
   const double interval = opt_.covariance_interval_s;
   const bool vehicle_on = opt_.vehicle.Any();
+  // Progress every 1 % of the records: one comparison per sample, no division.
   const size_t progress_every = std::max<size_t>(1, n_imu / 100);
+  size_t next_progress = opt_.progress ? i0 + progress_every : n_imu;
   for (size_t i = i0 + 1; i < n_imu; ++i) {
-    if (opt_.progress && i % progress_every == 0) {
+    if (i >= next_progress) {
       opt_.progress(static_cast<double>(i) / static_cast<double>(n_imu));
+      next_progress += progress_every;
     }
     const imu::ImuSample& cur_raw = imu_[i];
     const double dt = cur_raw.t_s - imu_[i - 1].t_s;

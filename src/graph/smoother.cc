@@ -295,6 +295,7 @@ std::vector<Preintegration> PreintegrateIntervals(const SmootherInput& in,
   out.reserve(t_nodes.size() - 1);
   size_t node = 1;
   const size_t progress_every = std::max<size_t>(1, imu.size() / 100);
+  size_t next_progress = opt.progress ? k + progress_every : imu.size();
   auto open = [&](const imu::ImuSample& p, double p_dt) {
     const Vec6& b = lin_bias[node - 1];
     out.emplace_back(in.noise, b.head<3>(), b.tail<3>(), p, p_dt, popt);
@@ -326,8 +327,9 @@ std::vector<Preintegration> PreintegrateIntervals(const SmootherInput& in,
       ++k;
       if (k >= imu.size()) throw Error("smoother: IMU data ends before the last node");
       record = imu[k];
-      if (opt.progress && k % progress_every == 0) {
+      if (k >= next_progress) {
         opt.progress("preintegration", static_cast<double>(k) / static_cast<double>(imu.size()));
+        next_progress += progress_every;
       }
     }
   }
