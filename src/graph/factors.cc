@@ -75,6 +75,11 @@ void ImuFactor::Repropagate(const Vec3& gyro_bias, const Vec3& accel_bias) {
   RefreshWeights();
 }
 
+void ImuFactor::Replace(Preintegration preintegration) {
+  pre_ = std::move(preintegration);
+  RefreshWeights();
+}
+
 Eigen::Matrix<double, 9, 1> ImuFactor::RawResidual(double const* const* parameters) const {
   Eigen::Matrix<double, 9, 1> r;
   Compute(parameters, &r, nullptr);

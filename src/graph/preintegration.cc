@@ -91,11 +91,20 @@ void Preintegration::Integrate(const imu::ImuSample& sample) {
     throw Error("preintegration: IMU time does not advance at t = " + std::to_string(sample.t_s));
   }
   Step(samples_.back(), dts_.back(), sample, dt);
-  samples_.push_back(sample);
-  dts_.push_back(dt);
+  ++num_samples_;
+  if (options_.keep_records) {
+    samples_.push_back(sample);
+    dts_.push_back(dt);
+  } else {
+    samples_.back() = sample;
+    dts_.back() = dt;
+  }
 }
 
 void Preintegration::Repropagate(const Vec3& gyro_bias, const Vec3& accel_bias) {
+  if (!options_.keep_records && num_samples_ > 0) {
+    throw Error("preintegration: Repropagate needs the records (keep_records)");
+  }
   bg_ = gyro_bias;
   ba_ = accel_bias;
   Reset();

@@ -10,6 +10,8 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
+#include <functional>
 #include <string>
 #include <utility>
 
@@ -109,17 +111,14 @@ class GuessInterpolator {
   std::vector<Vec6> bias_;
 };
 
-void ValidateInput(const SmootherInput& in, const SmootherOptions& opt) {
-  if (in.imu.size() < 2) throw Error("smoother: needs at least 2 IMU records");
-  for (size_t k = 0; k < in.imu.size(); ++k) {
-    const imu::ImuSample& s = in.imu[k];
-    if (!std::isfinite(s.t_s) || !s.dtheta_rad.allFinite() || !s.dv_mps.allFinite()) {
-      throw Error("smoother: IMU record " + std::to_string(k) + " is not finite");
-    }
-    if (k > 0 && !(s.t_s > in.imu[k - 1].t_s)) {
-      throw Error("smoother: IMU times do not increase at record " + std::to_string(k) +
-                  " (t = " + Num(s.t_s) + ")");
-    }
+void ValidateInput(const SmootherInput& in, const SmootherOptions& opt,
+                   const imu::ImuSource& source) {
+  // The records themselves are checked as they are read (RecordWalker).
+  if (source.Span().count < 2) throw Error("smoother: needs at least 2 IMU records");
+  const VehicleConstraints& v = opt.vehicle;
+  if ((v.zero_velocity || v.zero_angular_rate || v.non_holonomic || v.odometer) &&
+      source.Series() == nullptr) {
+    throw Error("smoother: vehicle constraints need the IMU records in memory");
   }
   if (in.initial_guess.empty()) throw Error("smoother: empty initial guess");
   for (size_t k = 0; k < in.initial_guess.size(); ++k) {
@@ -175,50 +174,40 @@ void ValidateInput(const SmootherInput& in, const SmootherOptions& opt) {
   }
 }
 
-// Node times and, per used GNSS fix, the node it attaches to (smoother.h, SmootherOptions).
+// Node times before they meet the IMU (smoother.h, SmootherOptions): each candidate is moved
+// onto the IMU record time nearest to it when that is within tol (WalkNodes), and the GNSS
+// fixes attach to candidates.
+struct NodeCandidate {
+  double t = 0.0;
+  double tol = 0.0;
+};
 struct NodePlan {
-  std::vector<double> t;
-  std::vector<std::pair<size_t, int>> gnss;  // (fix index, node index)
+  std::vector<NodeCandidate> candidates;
+  std::vector<std::pair<size_t, size_t>> gnss;  // (fix index, candidate index)
   int skipped = 0;
 };
 
 NodePlan PlanNodes(const SmootherInput& in, const SmootherOptions& opt,
-                   const std::vector<double>& extra_times) {
-  const double t_first = std::max(in.imu.front().t_s, in.initial_guess.front().state.t_s);
-  const double t_last = std::min(in.imu.back().t_s, in.initial_guess.back().state.t_s);
+                   const imu::ImuSpan& span, const std::vector<double>& extra_times) {
+  const double t_first = std::max(span.first_t_s, in.initial_guess.front().state.t_s);
+  const double t_last = std::min(span.last_t_s, in.initial_guess.back().state.t_s);
   if (!(t_last - t_first >= opt.min_node_interval_s)) {
     throw Error("smoother: the IMU data and the initial guess do not overlap (IMU " +
-                Num(in.imu.front().t_s) + " .. " + Num(in.imu.back().t_s) + ", guess " +
+                Num(span.first_t_s) + " .. " + Num(span.last_t_s) + ", guess " +
                 Num(in.initial_guess.front().state.t_s) + " .. " +
                 Num(in.initial_guess.back().state.t_s) + ")");
   }
-  // Moves t onto the IMU record time nearest to it when within tol.
-  auto snap = [&](double t, double tol) {
-    const auto it = std::lower_bound(in.imu.begin(), in.imu.end(), t,
-                                     [](const imu::ImuSample& s, double x) { return s.t_s < x; });
-    double best = t, best_d = tol;
-    if (it != in.imu.end() && std::abs(it->t_s - t) <= best_d) {
-      best = it->t_s;
-      best_d = std::abs(it->t_s - t);
-    }
-    if (it != in.imu.begin() && std::abs((it - 1)->t_s - t) <= best_d) best = (it - 1)->t_s;
-    return best;
-  };
   NodePlan plan;
-  plan.t.push_back(snap(t_first, kSnapS));
-  // Fills (last node, t) with evenly spaced nodes (moved onto IMU times when that keeps the
-  // spacing), so that no interval exceeds max_node_interval_s.
+  std::vector<NodeCandidate>& c = plan.candidates;
+  c.push_back({t_first, kSnapS});
+  // Fills (last candidate, t) with evenly spaced ones, so that no interval exceeds
+  // max_node_interval_s; each may move by a quarter of its spacing onto an IMU time.
   auto fill_to = [&](double t) {
-    const double t0 = plan.t.back();
+    const double t0 = c.back().t;
     const double gap = t - t0;
     const int n = static_cast<int>(std::ceil(gap / opt.max_node_interval_s - 1e-9));
     for (int k = 1; k < n; ++k) {
-      const double nominal = t0 + gap * k / n;
-      const double tol = std::min(0.25 * gap / n, 0.5 * opt.max_node_interval_s);
-      const double tk = snap(nominal, tol);
-      if (tk - plan.t.back() >= opt.min_node_interval_s && t - tk >= opt.min_node_interval_s) {
-        plan.t.push_back(tk);
-      }
+      c.push_back({t0 + gap * k / n, std::min(0.25 * gap / n, 0.5 * opt.max_node_interval_s)});
     }
   };
   // Events in time order: GNSS fixes (index) and extra node times (index -1).
@@ -228,25 +217,24 @@ NodePlan PlanNodes(const SmootherInput& in, const SmootherOptions& opt,
     events.emplace_back(in.gnss[k].t_s, static_cast<long>(k));
   for (double t : extra_times) events.emplace_back(t, -1);
   std::stable_sort(events.begin(), events.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
   for (const auto& [tg, idx] : events) {
     if (!std::isfinite(tg) || tg < t_first - kSnapS || tg > t_last + kSnapS) {
       if (idx >= 0) ++plan.skipped;
       continue;
     }
-    const double t = snap(std::clamp(tg, t_first, t_last), kSnapS);
-    if (t - plan.t.back() >= opt.min_node_interval_s) {
+    const double t = std::clamp(tg, t_first, t_last);
+    if (t - c.back().t >= opt.min_node_interval_s) {
       fill_to(t);
-      plan.t.push_back(t);
+      c.push_back({t, kSnapS});
     }
-    if (idx >= 0)
-      plan.gnss.emplace_back(static_cast<size_t>(idx), static_cast<int>(plan.t.size()) - 1);
+    if (idx >= 0) plan.gnss.emplace_back(static_cast<size_t>(idx), c.size() - 1);
   }
-  if (t_last - plan.t.back() >= opt.min_node_interval_s) {
+  if (t_last - c.back().t >= opt.min_node_interval_s) {
     fill_to(t_last);
-    plan.t.push_back(t_last);
+    c.push_back({t_last, kSnapS});
   }
-  if (plan.t.size() < 2) throw Error("smoother: fewer than 2 nodes");
+  if (c.size() < 2) throw Error("smoother: fewer than 2 nodes");
   return plan;
 }
 
@@ -258,82 +246,159 @@ imu::ImuSample RemoveBias(const imu::ImuSample& s, double dt, const Vec3& bg, co
   return out;
 }
 
-// Preintegrations over every node interval, the records split at node times.
-std::vector<Preintegration> PreintegrateIntervals(const SmootherInput& in,
-                                                  const SmootherOptions& opt,
-                                                  const std::vector<double>& t_nodes,
-                                                  const std::vector<Vec6>& lin_bias) {
-  const imu::ImuSeries& imu = in.imu;
-  PreintegrationOptions popt;
-  popt.coning_sculling = opt.coning_sculling;
-  const double t_first = t_nodes.front();
-  size_t k = static_cast<size_t>(
-      std::upper_bound(imu.begin(), imu.end(), t_first + kSameTimeS,
-                       [](double x, const imu::ImuSample& s) { return x < s.t_s; }) -
-      imu.begin());
-  if (k == 0 || k >= imu.size()) throw Error("smoother: no IMU record after the first node");
-
-  imu::ImuSample prev;
-  double prev_dt;
-  imu::ImuSample record;  // pending record covering (start, record.t_s]
-  double start;
-  if (std::abs(imu[k - 1].t_s - t_first) <= kSameTimeS) {
-    prev = imu[k - 1];
-    prev_dt = (k >= 2) ? imu[k - 1].t_s - imu[k - 2].t_s : imu[k].t_s - imu[k - 1].t_s;
-    record = imu[k];
-    start = imu[k - 1].t_s;
-  } else {
-    const ins::SplitSamples split = ins::SplitSample(imu[k], imu[k - 1].t_s, t_first);
-    prev = split.first;
-    prev_dt = t_first - imu[k - 1].t_s;
-    record = split.second;
-    start = t_first;
+// Reads a source's records from t0 on, splitting a record where a node falls inside it
+// (ins::SplitSample). Between calls, the records are integrated up to start(); prev() is the
+// record (or split part) ending there, of length prev_dt(); record() the one covering
+// (start(), record().t_s]. Every record read is checked: finite, later than the one before.
+class RecordWalker {
+ public:
+  // Positions at t0: start() = t0, or the record time within tol of it.
+  RecordWalker(imu::ImuSource* source, double t0, double tol, const char* stage,
+               const std::function<void(const std::string&, double)>* progress)
+      : source_(source), stage_(stage), progress_(progress) {
+    count_ = std::max<size_t>(1, source->Span().count);
+    progress_every_ = std::max<size_t>(1, count_ / 100);
+    next_progress_ = (progress_ && *progress_) ? progress_every_ : std::numeric_limits<size_t>::max();
+    source_->Rewind();
+    // The last two records at or before t0 + tol, and the first one after.
+    imu::ImuSample r1, r2;
+    int behind = 0;
+    while (ReadNext() && record_.t_s <= t0 + tol) {
+      r2 = r1;
+      r1 = record_;
+      ++behind;
+    }
+    if (behind == 0 || !has_record_) {
+      throw Error("smoother: no IMU record " + std::string(behind == 0 ? "at or before" : "after") +
+                  " the first node (t = " + Num(t0) + ")");
+    }
+    if (std::abs(r1.t_s - t0) <= tol) {
+      prev_ = r1;
+      prev_dt_ = behind >= 2 ? r1.t_s - r2.t_s : record_.t_s - r1.t_s;
+      start_ = r1.t_s;
+      start_is_record_ = true;
+    } else {
+      const ins::SplitSamples split = ins::SplitSample(record_, r1.t_s, t0);
+      prev_ = split.first;
+      prev_dt_ = t0 - r1.t_s;
+      record_ = split.second;
+      start_ = t0;
+      start_is_record_ = false;
+    }
+    prev_.t_s = start_;
   }
-  prev.t_s = t_first;
+  double start() const { return start_; }
+  bool start_is_record_time() const { return start_is_record_; }
+  const imu::ImuSample& prev() const { return prev_; }
+  double prev_dt() const { return prev_dt_; }
+  bool has_record() const { return has_record_; }
+  const imu::ImuSample& record() const { return record_; }
+  // Takes the pending record whole.
+  const imu::ImuSample& TakeWhole() {
+    prev_dt_ = record_.t_s - start_;
+    prev_ = record_;
+    start_ = record_.t_s;
+    start_is_record_ = true;
+    ReadNext();
+    return prev_;
+  }
+  // Takes the pending record's part up to t (start() < t < record().t_s).
+  const imu::ImuSample& TakeUntil(double t) {
+    const ins::SplitSamples split = ins::SplitSample(record_, start_, t);
+    prev_ = split.first;
+    prev_.t_s = t;
+    prev_dt_ = t - start_;
+    record_ = split.second;
+    start_ = t;
+    start_is_record_ = false;
+    return prev_;
+  }
 
-  std::vector<Preintegration> out;
-  out.reserve(t_nodes.size() - 1);
-  size_t node = 1;
-  const size_t progress_every = std::max<size_t>(1, imu.size() / 100);
-  size_t next_progress = opt.progress ? k + progress_every : imu.size();
-  auto open = [&](const imu::ImuSample& p, double p_dt) {
-    const Vec6& b = lin_bias[node - 1];
-    out.emplace_back(in.noise, b.head<3>(), b.tail<3>(), p, p_dt, popt);
-  };
-  open(prev, prev_dt);
-  while (node < t_nodes.size()) {
-    const double t_node = t_nodes[node];
-    if (record.t_s > t_node + kSameTimeS) {
-      // The node falls inside the record: split it there.
-      const ins::SplitSamples split = ins::SplitSample(record, start, t_node);
-      imu::ImuSample first = split.first;
-      first.t_s = t_node;
-      out.back().Integrate(first);
-      ++node;
-      if (node < t_nodes.size()) open(first, t_node - start);
-      record = split.second;
-      start = t_node;
-      continue;
+ private:
+  bool ReadNext() {
+    has_record_ = source_->Next(&record_);
+    if (!has_record_) return false;
+    if (!std::isfinite(record_.t_s) || !record_.dtheta_rad.allFinite() ||
+        !record_.dv_mps.allFinite()) {
+      throw Error("smoother: IMU record " + std::to_string(read_) + " is not finite");
     }
-    out.back().Integrate(record);
-    const double record_dt = record.t_s - start;
-    start = record.t_s;
-    const imu::ImuSample done = record;
-    if (std::abs(record.t_s - t_node) <= kSameTimeS) {
-      ++node;
-      if (node < t_nodes.size()) open(done, record_dt);
+    if (read_ > 0 && !(record_.t_s > last_t_s_)) {
+      throw Error("smoother: IMU times do not increase at record " + std::to_string(read_) +
+                  " (t = " + Num(record_.t_s) + ")");
     }
-    if (node < t_nodes.size()) {
-      ++k;
-      if (k >= imu.size()) throw Error("smoother: IMU data ends before the last node");
-      record = imu[k];
-      if (k >= next_progress) {
-        opt.progress("preintegration", static_cast<double>(k) / static_cast<double>(imu.size()));
-        next_progress += progress_every;
+    last_t_s_ = record_.t_s;
+    ++read_;
+    if (read_ >= next_progress_) {
+      (*progress_)(stage_, static_cast<double>(read_) / static_cast<double>(count_));
+      next_progress_ += progress_every_;
+    }
+    return true;
+  }
+
+  imu::ImuSource* source_;
+  const char* stage_;
+  const std::function<void(const std::string&, double)>* progress_;
+  size_t count_ = 1, progress_every_ = 1, next_progress_ = 0;
+  size_t read_ = 0;
+  double last_t_s_ = 0.0;
+  imu::ImuSample prev_, record_;
+  double prev_dt_ = 0.0;
+  double start_ = 0.0;
+  bool start_is_record_ = false;
+  bool has_record_ = false;
+};
+
+// Walks the records across the node candidates in order. A candidate moves onto the record
+// time nearest to it (the start or the end of the record that holds it) when that is within
+// its tol, else the record is split there; one less than min_interval_s after the last node
+// adds no node and maps to that node. Calls on_node(index, prev, prev_dt, at_record_time)
+// for each node (prev: the record ending at the node time, which is prev.t_s) and
+// on_record(sample, at_record_time) for each record or split part integrated between nodes
+// (at_record_time: it ends at an IMU record time, not at a split). Returns the node times;
+// *node_of_candidate gets each candidate's node. With the node times as candidates, tol
+// kSameTimeS and min_interval_s 0 it walks the same records again.
+template <class OnNode, class OnRecord>
+std::vector<double> WalkNodes(imu::ImuSource* source, const std::vector<NodeCandidate>& cand,
+                              double min_interval_s, std::vector<size_t>* node_of_candidate,
+                              const char* stage,
+                              const std::function<void(const std::string&, double)>* progress,
+                              OnNode on_node, OnRecord on_record) {
+  RecordWalker w(source, cand.front().t, cand.front().tol, stage, progress);
+  std::vector<double> t_nodes{w.start()};
+  if (node_of_candidate) node_of_candidate->assign(cand.size(), 0);
+  on_node(size_t{0}, w.prev(), w.prev_dt(), w.start_is_record_time());
+  for (size_t c = 1; c < cand.size(); ++c) {
+    const double tc = cand[c].t, tol = cand[c].tol;
+    if (tc - t_nodes.back() >= min_interval_s) {
+      double t_node = w.start();
+      bool at_record = w.start_is_record_time();
+      while (w.has_record()) {
+        const double a = w.start(), b = w.record().t_s;
+        if (tc <= b) {
+          const double da = std::abs(tc - a), db = b - tc;
+          if (tc <= a || (da <= tol && da <= db)) {
+            // at the start
+          } else if (db <= tol) {
+            on_record(w.TakeWhole(), true);
+          } else {
+            on_record(w.TakeUntil(tc), false);
+          }
+          t_node = w.start();
+          at_record = w.start_is_record_time();
+          break;
+        }
+        on_record(w.TakeWhole(), true);
+        t_node = w.start();
+        at_record = true;
+      }
+      if (t_node - t_nodes.back() >= min_interval_s && t_node > t_nodes.back()) {
+        t_nodes.push_back(t_node);
+        on_node(t_nodes.size() - 1, w.prev(), w.prev_dt(), at_record);
       }
     }
+    if (node_of_candidate) (*node_of_candidate)[c] = t_nodes.size() - 1;
   }
-  return out;
+  return t_nodes;
 }
 
 // The information matrix J^T J of the problem in blocks: the chain of nodes (diagonal blocks
@@ -530,14 +595,15 @@ void FillStd(const Mat15& sigma, SmoothedState* out) {
 
 // Still intervals for ZUPT / ZARU: given, or detected on the IMU less the guess's biases.
 std::vector<ins::StillInterval> StillIntervals(const SmootherInput& in, const SmootherOptions& opt,
-                                               const GuessInterpolator& guess) {
+                                               const GuessInterpolator& guess,
+                                               const imu::ImuSeries* series) {
   const VehicleConstraints& vc = opt.vehicle;
   if (!(vc.zero_velocity || vc.zero_angular_rate)) return {};
   std::vector<ins::StillInterval> intervals;
   if (in.still_intervals) {
     intervals = *in.still_intervals;
   } else {
-    imu::ImuSeries imu = in.imu;
+    imu::ImuSeries imu = *series;
     for (size_t k = 0; k < imu.size(); ++k) {
       const double dt = k > 0 ? imu[k].t_s - imu[k - 1].t_s : imu[1].t_s - imu[0].t_s;
       EcefState s;
@@ -635,34 +701,66 @@ NodeRates RatesAround(const imu::ImuSeries& imu, double t, double window_s) {
 
 SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options) {
   const Clock::time_point t_begin = Clock::now();
-  ValidateInput(input, options);
+  imu::ImuSeriesSource series_source(input.imu);
+  imu::ImuSource& source = input.imu_source ? *input.imu_source : series_source;
+  const imu::ImuSeries* series = source.Series();
+  ValidateInput(input, options, source);
   SmootherResult result;
 
-  // ---- Still intervals (land vehicles), nodes and their initial values.
+  // ---- Still intervals (land vehicles), node candidates.
   const GuessInterpolator guess(input.initial_guess);
   const VehicleConstraints& vc = options.vehicle;
-  result.still_intervals = StillIntervals(input, options, guess);
+  result.still_intervals = StillIntervals(input, options, guess, series);
   std::vector<double> extra_node_times;
   for (const ins::StillInterval& iv : result.still_intervals) {
     extra_node_times.push_back(iv.t_start_s);
     extra_node_times.push_back(iv.t_end_s);
   }
-  const NodePlan plan = PlanNodes(input, options, extra_node_times);
-  const size_t num_nodes = plan.t.size();
-  std::vector<NodeBlocks> nodes(num_nodes);
-  std::vector<Vec6> lin_bias(num_nodes);
-  for (size_t i = 0; i < num_nodes; ++i) {
-    EcefState s;
-    guess.At(plan.t[i], &s, &lin_bias[i]);
-    Eigen::Map<Vec3>{nodes[i].p} = s.p_e;
-    Eigen::Map<Quat>{nodes[i].q} = s.q_eb;
-    Eigen::Map<Vec3>{nodes[i].v} = s.v_e;
-    Eigen::Map<Vec6>{nodes[i].b} = lin_bias[i];
-  }
+  const NodePlan plan = PlanNodes(input, options, source.Span(), extra_node_times);
 
-  // ---- Preintegration.
+  // ---- Nodes and preintegration in one pass over the records: each node's initial value
+  // and bias linearisation point from the guess, the interval after it integrated at that
+  // point. The records are kept only for the vehicle factors between the nodes.
   const Clock::time_point t_pre = Clock::now();
-  std::vector<Preintegration> pre = PreintegrateIntervals(input, options, plan.t, lin_bias);
+  const bool interval_factors = (vc.zero_velocity && vc.zero_velocity_interval_s > 0.0) ||
+                                (vc.non_holonomic && vc.nhc_interval_s > 0.0) ||
+                                (vc.odometer && vc.odometer_interval_s > 0.0);
+  PreintegrationOptions pre_opt;
+  pre_opt.coning_sculling = options.coning_sculling;
+  pre_opt.keep_records = interval_factors;
+  std::vector<NodeBlocks> nodes;
+  std::vector<Vec6> lin_bias;
+  std::vector<Preintegration> pre;
+  std::optional<Preintegration> open;
+  std::vector<size_t> node_of_candidate;
+  const std::vector<double> t_nodes = WalkNodes(
+      &source, plan.candidates, options.min_node_interval_s, &node_of_candidate,
+      "preintegration", &options.progress,
+      [&](size_t i, const imu::ImuSample& prev, double prev_dt, bool) {
+        EcefState e;
+        Vec6 b;
+        guess.At(prev.t_s, &e, &b);
+        NodeBlocks nb;
+        Eigen::Map<Vec3>{nb.p} = e.p_e;
+        Eigen::Map<Quat>{nb.q} = e.q_eb;
+        Eigen::Map<Vec3>{nb.v} = e.v_e;
+        Eigen::Map<Vec6>{nb.b} = b;
+        nodes.push_back(nb);
+        lin_bias.push_back(b);
+        if (i > 0) pre.push_back(std::move(*open));
+        open.emplace(input.noise, b.head<3>(), b.tail<3>(), prev, prev_dt, pre_opt);
+      },
+      [&](const imu::ImuSample& s, bool) { open->Integrate(s); });
+  open.reset();
+  const size_t num_nodes = t_nodes.size();
+  if (num_nodes < 2) throw Error("smoother: fewer than 2 nodes");
+  std::vector<std::pair<size_t, size_t>> gnss_nodes;  // (fix, node)
+  gnss_nodes.reserve(plan.gnss.size());
+  for (const auto& [fix, c] : plan.gnss) gnss_nodes.emplace_back(fix, node_of_candidate[c]);
+  // The node times as candidates that the later passes meet exactly.
+  std::vector<NodeCandidate> node_times;
+  node_times.reserve(num_nodes);
+  for (double t : t_nodes) node_times.push_back({t, kSameTimeS});
   result.preintegration_time_s = Seconds(t_pre, Clock::now());
 
   // ---- Problem.
@@ -701,7 +799,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
     // Bias transition over T: the estimators' bias model of imu/ (the turn-on part of the
     // prior's bias std is a constant, only the in-run share reverts, as in the KF), with the
     // floors of SmootherOptions.
-    const double T = plan.t[i + 1] - plan.t[i];
+    const double T = t_nodes[i + 1] - t_nodes[i];
     const imu::BiasTransition tg = imu::BiasStepTransition(
         noise.gyro_bias_std, initial_gyro_bias_std, noise.gyro_bias_rw, noise.corr_time_s, T);
     const imu::BiasTransition ta = imu::BiasStepTransition(
@@ -714,12 +812,12 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
     problem.AddResidualBlock(new BiasFactor(phi, sigma_d), nullptr, a.b, b.b);
   }
   pre.clear();
-  for (const auto& [fix_index, node_index] : plan.gnss) {
+  for (const auto& [fix_index, node_index] : gnss_nodes) {
     NodeBlocks& nb = nodes[node_index];
     problem.AddResidualBlock(new GnssFactor(input.gnss[fix_index], input.lever_arm_b), loss.get(),
                              nb.p, nb.q);
   }
-  result.num_gnss_used = static_cast<int>(plan.gnss.size());
+  result.num_gnss_used = static_cast<int>(gnss_nodes.size());
   result.num_gnss_skipped = plan.skipped;
   if (input.use_prior) {
     const NodePrior& pr = input.prior;
@@ -747,12 +845,12 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
   for (size_t i = 0; i < num_nodes; ++i) {
     NodeBlocks& nb = nodes[i];
     size_t which = 0;
-    const bool still = ins::InStillInterval(result.still_intervals, plan.t[i], &which);
+    const bool still = ins::InStillInterval(result.still_intervals, t_nodes[i], &which);
     if (vc.zero_angular_rate && still && i + 1 < num_nodes) {
       size_t next = 0;
-      if (ins::InStillInterval(result.still_intervals, plan.t[i + 1], &next) && next == which) {
+      if (ins::InStillInterval(result.still_intervals, t_nodes[i + 1], &next) && next == which) {
         problem.AddResidualBlock(new ZeroAngularRateFactor(vc.zero_angular_rate_std_rad_per_s,
-                                                           plan.t[i + 1] - plan.t[i]),
+                                                           t_nodes[i + 1] - t_nodes[i]),
                                  nullptr, nb.q, nodes[i + 1].q);
         ++result.num_zero_angular_rate;
       }
@@ -763,7 +861,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
       continue;
     }
     if (!vc.non_holonomic && !vc.odometer) continue;
-    const NodeRates rates = RatesAround(input.imu, plan.t[i], vc.measurement_window_s);
+    const NodeRates rates = RatesAround(*series, t_nodes[i], vc.measurement_window_s);
     const Mat3 R_eb = Eigen::Map<const Quat>(nb.q).normalized().toRotationMatrix();
     const Vec3 omega_eb_b =
         rates.omega_ib_b - lin_bias[i].head<3>() - R_eb.transpose() * earth::EarthRateEcef();
@@ -794,7 +892,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
     popt.coning_sculling = options.coning_sculling;
     const Vec3 omega_e = options.earth_rotation ? earth::EarthRateEcef() : Vec3::Zero();
     for (size_t i = 0; i + 1 < num_nodes; ++i) {
-      const double T = plan.t[i + 1] - plan.t[i];
+      const double T = t_nodes[i + 1] - t_nodes[i];
       const Preintegration& full = imu_factors[i]->preintegration();
       const std::vector<imu::ImuSample>& rec = full.records();
       const std::vector<double>& dts = full.record_dts();
@@ -817,7 +915,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
         while (zupt_due && next_zupt <= tau + tol) next_zupt += dt_zupt;
         while (nhc_due && next_nhc <= tau + tol) next_nhc += dt_nhc;
         while (odo_due && next_odo <= tau + tol) next_odo += dt_odo;
-        const double t = plan.t[i] + tau;
+        const double t = t_nodes[i] + tau;
         if (vc.zero_velocity && ins::InStillInterval(result.still_intervals, t)) {
           if (zupt_due) {
             const IntervalPoint point =
@@ -830,7 +928,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
           continue;  // no NHC or odometer with the ZUPT
         }
         if (!nhc_due && !odo_due) continue;
-        const NodeRates rates = RatesAround(input.imu, t, vc.measurement_window_s);
+        const NodeRates rates = RatesAround(*series, t, vc.measurement_window_s);
         const Mat3 R_t = R_i * part.delta_R();  // Earth rotation over < T is below 1e-4 rad
         const Vec3 omega_eb_b =
             rates.omega_ib_b - full.gyro_bias() - R_t.transpose() * earth::EarthRateEcef();
@@ -922,6 +1020,9 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
                   "): a GNSS std or a noise figure near zero, or a non-finite initial guess");
     }
     if (round >= options.max_repropagation_rounds) break;
+    // Intervals whose bias moved too far: integrated again at the node's bias, in one more
+    // pass over the records.
+    std::vector<char> moved_flag(num_nodes, 0);
     int moved = 0;
     for (size_t i = 0; i + 1 < num_nodes; ++i) {
       const Eigen::Map<const Vec6> b(nodes[i].b);
@@ -930,9 +1031,25 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
       const double da = (b.tail<3>() - p.accel_bias()).cwiseAbs().maxCoeff();
       if (dg > options.repropagate_gyro_bias_rad_per_s ||
           da > options.repropagate_accel_bias_mps2) {
-        imu_factors[i]->Repropagate(b.head<3>(), b.tail<3>());
+        moved_flag[i] = 1;
         ++moved;
       }
+    }
+    if (moved > 0) {
+      std::optional<Preintegration> again;
+      WalkNodes(
+          &source, node_times, 0.0, nullptr, "preintegration", nullptr,
+          [&](size_t i, const imu::ImuSample& prev, double prev_dt, bool) {
+            if (i > 0 && moved_flag[i - 1]) imu_factors[i - 1]->Replace(std::move(*again));
+            again.reset();
+            if (i + 1 < num_nodes && moved_flag[i]) {
+              const Eigen::Map<const Vec6> b(nodes[i].b);
+              again.emplace(input.noise, b.head<3>(), b.tail<3>(), prev, prev_dt, pre_opt);
+            }
+          },
+          [&](const imu::ImuSample& s, bool) {
+            if (again) again->Integrate(s);
+          });
     }
     result.repropagated_intervals += moved;
     if (moved == 0) break;
@@ -948,7 +1065,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
   for (size_t i = 0; i < num_nodes; ++i) {
     SmoothedState& s = result.nodes[i];
     const Eigen::Map<const Vec6> b(nodes[i].b);
-    s.state = FromEcef(plan.t[i], Eigen::Map<const Vec3>(nodes[i].p),
+    s.state = FromEcef(t_nodes[i], Eigen::Map<const Vec3>(nodes[i].p),
                        Eigen::Map<const Quat>(nodes[i].q).normalized(),
                        Eigen::Map<const Vec3>(nodes[i].v));
     s.gyro_bias = b.head<3>();
@@ -979,41 +1096,38 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
   }
   result.covariance_time_s = Seconds(t_cov, Clock::now());
 
-  // ---- Dense output at the IMU record times.
+  // ---- Dense output at the IMU record times: one more pass over the records, each interval
+  // propagated from its node once its records are in.
   const Clock::time_point t_out = Clock::now();
   if (options.dense_output) {
     ins::StrapdownOptions so;
     so.earth_rotation = options.earth_rotation;
     so.coning_sculling = options.coning_sculling;
-    const imu::ImuSeries& imu = input.imu;
-    size_t imu_index = static_cast<size_t>(
-        std::lower_bound(imu.begin(), imu.end(), plan.t.front() - kSameTimeS,
-                         [](const imu::ImuSample& s, double x) { return s.t_s < x; }) -
-        imu.begin());
-    result.dense.reserve(imu.size() - imu_index + 1);
-    auto is_imu_time = [&](double t) {
-      while (imu_index < imu.size() && imu[imu_index].t_s < t - kSameTimeS) ++imu_index;
-      return imu_index < imu.size() && std::abs(imu[imu_index].t_s - t) <= kSameTimeS;
+    if (!options.dense_sink) result.dense.reserve(source.Span().count);
+    auto emit = [&](const SmoothedState& out) {
+      if (options.dense_sink) {
+        options.dense_sink(out);
+      } else {
+        result.dense.push_back(out);
+      }
     };
-    if (is_imu_time(plan.t.front())) result.dense.push_back(result.nodes.front());
+    std::vector<imu::ImuSample> rec;  // the interval's records: rec[0] ends at its node
+    std::vector<double> dts;
+    std::vector<char> at_record;
     std::vector<ins::NavState> path;
-    std::vector<char> keep;
-    for (size_t i = 0; i + 1 < num_nodes; ++i) {
+    // Propagates interval i (nodes i, i+1) through rec and emits its epochs.
+    auto interval = [&](size_t i) {
       const SmoothedState& a = result.nodes[i];
       const SmoothedState& b = result.nodes[i + 1];
-      const Preintegration& p = imu_factors[i]->preintegration();
-      const std::vector<imu::ImuSample>& rec = p.records();
-      const std::vector<double>& dts = p.record_dts();
       path.clear();
-      keep.clear();
       ins::NavState s = a.state;
       for (size_t k = 1; k < rec.size(); ++k) {
         const imu::ImuSample prev = RemoveBias(rec[k - 1], dts[k - 1], a.gyro_bias, a.accel_bias);
         const imu::ImuSample cur = RemoveBias(rec[k], dts[k], a.gyro_bias, a.accel_bias);
         s = ins::StrapdownStep(s, prev, dts[k - 1], cur, so);
         path.push_back(s);
-        keep.push_back(is_imu_time(cur.t_s) ? 1 : 0);
       }
+      if (path.empty()) return;
       // End-point mismatch at node i+1 in its NED frame, spread linearly over the interval:
       // over one interval the local NED frames differ by ~|v| T / R (1e-5 rad), so applying
       // the node's NED correction at every epoch is exact far below a millimetre.
@@ -1024,7 +1138,7 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
       const Vec3 dllh = earth::LlhRatePerNed(end.llh.x(), end.llh.z()).cwiseProduct(dr_n);
       const double T = b.state.t_s - a.state.t_s;
       for (size_t k = 0; k < path.size(); ++k) {
-        if (!keep[k]) continue;
+        if (!at_record[k + 1]) continue;
         const double alpha = std::clamp((path[k].t_s - a.state.t_s) / T, 0.0, 1.0);
         SmoothedState out;
         if (k + 1 == path.size()) {
@@ -1048,9 +1162,26 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
           out.accel_bias_std = lerp(a.accel_bias_std, b.accel_bias_std);
         }
         out.state.t_s = path[k].t_s;
-        result.dense.push_back(out);
+        emit(out);
       }
-    }
+    };
+    WalkNodes(
+        &source, node_times, 0.0, nullptr, "output", &options.progress,
+        [&](size_t i, const imu::ImuSample& prev, double prev_dt, bool at_rec) {
+          if (i == 0) {
+            if (at_rec) emit(result.nodes.front());
+          } else {
+            interval(i - 1);
+          }
+          rec.assign(1, prev);
+          dts.assign(1, prev_dt);
+          at_record.assign(1, at_rec ? 1 : 0);
+        },
+        [&](const imu::ImuSample& s, bool at_rec) {
+          dts.push_back(s.t_s - rec.back().t_s);
+          rec.push_back(s);
+          at_record.push_back(at_rec ? 1 : 0);
+        });
   }
   result.output_time_s = Seconds(t_out, Clock::now());
   result.total_time_s = Seconds(t_begin, Clock::now());

@@ -192,6 +192,67 @@ TEST(Smoother, LargeGyroBiasTriggersRepreintegrationAndStillConverges) {
   EXPECT_LT((r.nodes.back().gyro_bias - sc.gyro_bias).norm(), 1e-6);
 }
 
+// A source that only streams (no random access), counting its passes.
+class StreamOnly final : public imu::ImuSource {
+ public:
+  explicit StreamOnly(const imu::ImuSeries& s) : inner_(s) {}
+  void Rewind() override {
+    ++passes;
+    inner_.Rewind();
+  }
+  bool Next(imu::ImuSample* s) override { return inner_.Next(s); }
+  imu::ImuSpan Span() const override { return inner_.Span(); }
+  int passes = 0;
+
+ private:
+  imu::ImuSeriesSource inner_;
+};
+
+// Reading the IMU as a stream (records not kept, dense epochs to a sink) gives the same
+// solution as holding it, bit for bit, including the re-preintegration rounds.
+TEST(Smoother, StreamedImuGivesTheSameSolutionAsTheSeries) {
+  for (const bool large_bias : {false, true}) {
+    Scenario sc;
+    sc.duration_s = 60.0;
+    sc.gnss_offset_s = 0.3721;
+    sc.add_imu_noise = true;
+    sc.gnss_noise_m = 0.02;
+    if (large_bias) sc.gyro_bias = Vec3(3e-3, -2.5e-3, 2e-3);
+    const Generated g = Generate(Drive(), sc);
+    const SmootherResult held = Smooth(g.input);
+    SmootherInput in = g.input;
+    StreamOnly source(in.imu);
+    in.imu_source = &source;
+    std::vector<SmoothedState> sunk;
+    SmootherOptions opt;
+    opt.dense_sink = [&](const SmoothedState& s) { sunk.push_back(s); };
+    const SmootherResult streamed = Smooth(in, opt);
+    EXPECT_TRUE(streamed.dense.empty());
+    EXPECT_EQ(streamed.repropagated_intervals, held.repropagated_intervals);
+    if (large_bias) EXPECT_GT(streamed.repropagated_intervals, 0);
+    // One pass to integrate, one for the output, one per round that moved an interval.
+    EXPECT_EQ(source.passes, 2 + (streamed.solves - 1));
+    EXPECT_EQ(streamed.iterations, held.iterations);
+    ASSERT_EQ(streamed.nodes.size(), held.nodes.size());
+    for (size_t i = 0; i < held.nodes.size(); ++i) {
+      EXPECT_EQ(streamed.nodes[i].state.t_s, held.nodes[i].state.t_s);
+      EXPECT_EQ(streamed.nodes[i].state.llh, held.nodes[i].state.llh);
+      EXPECT_EQ(streamed.nodes[i].gyro_bias, held.nodes[i].gyro_bias);
+      EXPECT_EQ(streamed.nodes[i].pos_std_ned_m, held.nodes[i].pos_std_ned_m);
+    }
+    ASSERT_EQ(sunk.size(), held.dense.size());
+    for (size_t k = 0; k < sunk.size(); ++k) {
+      ASSERT_EQ(sunk[k].state.t_s, held.dense[k].state.t_s);
+      ASSERT_EQ(sunk[k].state.llh, held.dense[k].state.llh);
+      ASSERT_EQ(sunk[k].state.q_nb.coeffs(), held.dense[k].state.q_nb.coeffs());
+    }
+    // Vehicle constraints need the records in memory.
+    SmootherOptions vehicle;
+    vehicle.vehicle.non_holonomic = true;
+    EXPECT_THROW(Smooth(in, vehicle), Error);
+  }
+}
+
 TEST(Smoother, LongFlightIsAsExactAsAShortDrive) {
   // 300 km at 220 m/s: the ECEF formulation has no error that grows with distance.
   MotionParams mp;

@@ -67,6 +67,9 @@ class ImuFactor final : public ceres::SizedCostFunction<9, 3, 4, 3, 6, 3, 4, 3> 
 
   // Moves the bias linearisation point and integrates again (and refreshes the weights).
   void Repropagate(const Vec3& gyro_bias, const Vec3& accel_bias);
+  // The same with a preintegration made elsewhere over the same interval (the smoother's,
+  // integrated again from its IMU source).
+  void Replace(Preintegration preintegration);
   const Preintegration& preintegration() const { return pre_; }
   const Mat9& sqrt_information() const { return sqrt_info_; }
 

@@ -87,6 +87,10 @@ using Mat9 = Eigen::Matrix<double, 9, 9>;
 
 struct PreintegrationOptions {
   bool coning_sculling = true;  // passed to ins::CompensateConingSculling
+  // Keep every record (records(), Repropagate). Off, only the last record is held, so a
+  // whole mission's preintegrations take memory per node, not per IMU record; the smoother
+  // then integrates again from its IMU source.
+  bool keep_records = true;
 };
 
 class Preintegration {
@@ -103,16 +107,17 @@ class Preintegration {
   // Adds the record covering (last time, sample.t_s]. Throws if sample.t_s does not advance.
   void Integrate(const imu::ImuSample& sample);
 
-  // Integrates again from the stored records with a new bias linearisation point.
+  // Integrates again from the stored records with a new bias linearisation point. Throws
+  // memsgins::Error when the records were not kept (PreintegrationOptions::keep_records).
   void Repropagate(const Vec3& gyro_bias, const Vec3& accel_bias);
 
   double t_start_s() const { return t_start_s_; }
   double dt_s() const { return dt_s_; }
-  int num_samples() const { return static_cast<int>(samples_.size()) - 1; }
+  int num_samples() const { return num_samples_; }
   const Vec3& gyro_bias() const { return bg_; }
   const Vec3& accel_bias() const { return ba_; }
   // The records as given: records()[0] ends at t_i, record_dts()[k] is the length of
-  // records()[k]'s interval.
+  // records()[k]'s interval (with keep_records off: the last record only).
   const std::vector<imu::ImuSample>& records() const { return samples_; }
   const std::vector<double>& record_dts() const { return dts_; }
 
@@ -157,6 +162,7 @@ class Preintegration {
   // samples_[0] is the record ending at t_i; dts_[k] the interval of samples_[k].
   std::vector<imu::ImuSample> samples_;
   std::vector<double> dts_;
+  int num_samples_ = 0;
 
   double dt_s_ = 0.0;
   Mat3 dR_;

@@ -33,6 +33,7 @@
 
 #include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/imu/imu_source.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/ins/still_detector.h"
@@ -113,6 +114,8 @@ struct VehicleConstraints {
   double measurement_window_s = 0.1;
 };
 
+struct SmoothedState;
+
 struct SmootherOptions {
   // Node placement.
   double max_node_interval_s = 1.0;   // nodes at least this often (outages, sparse GNSS)
@@ -151,6 +154,9 @@ struct SmootherOptions {
   // Outputs.
   CovarianceMethod covariance = CovarianceMethod::kBlockTridiagonal;
   bool dense_output = true;
+  // When set (and dense_output), each dense epoch is passed here in time order instead of
+  // being stored in SmootherResult::dense (a writer streaming it to a file).
+  std::function<void(const SmoothedState&)> dense_sink;
   // Land vehicles.
   VehicleConstraints vehicle;
 };
@@ -175,6 +181,11 @@ struct NodePrior {
 
 struct SmootherInput {
   imu::ImuSeries imu;               // increments (deterministic errors already compensated)
+  // When set, the records come from here instead of `imu` (which is then unused), read once
+  // to integrate between the nodes, once for the dense output and once per
+  // re-preintegration round: the smoother's memory then grows with the number of nodes, not
+  // of IMU records. Vehicle constraints need the records in memory (source->Series()).
+  imu::ImuSource* imu_source = nullptr;
   ins::GnssSeries gnss;             // antenna fixes; those outside the node span are skipped
   Vec3 lever_arm_b = Vec3::Zero();  // antenna in the body frame, FRD [m]
   imu::ImuNoise noise;              // ARW, VRW (> 0), bias model (as the KF's Q)
@@ -234,8 +245,8 @@ struct SmootherResult {
   double odometer_scale_std = kNaN;
 };
 
-// Throws memsgins::Error on unusable input (fewer than 2 IMU records, non-increasing IMU
-// times, empty or non-overlapping initial guess, non-positive ARW/VRW or GNSS std, ...).
+// Throws memsgins::Error on unusable input (fewer than 2 IMU records, non-increasing or
+// non-finite IMU records (found while reading), empty or non-overlapping initial guess, non-positive ARW/VRW or GNSS std, ...).
 SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options = {});
 
 }  // namespace memsgins::graph
