@@ -128,7 +128,7 @@ void CheckInit(const KfInit& init) {
 template <int N>
 class ForwardFilter {
  public:
-  ForwardFilter(const imu::ImuSeries& imu, const ins::GnssSeries& gnss, const KfInit& init,
+  ForwardFilter(imu::ImuSource& imu, const ins::GnssSeries& gnss, const KfInit& init,
                 const imu::ImuNoise& noise, const KfOptions& options)
       : imu_(imu),
         gnss_(gnss),
@@ -178,7 +178,7 @@ class ForwardFilter {
                       const StateVec<N>& var_now);
   NavStd StdFromVariance(const StateVec<N>& var) const;
 
-  const imu::ImuSeries& imu_;
+  imu::ImuSource& imu_;
   const ins::GnssSeries& gnss_;
   const KfOptions& opt_;
   ProcessNoise noise_;
@@ -642,6 +642,7 @@ template <int N>
 void ForwardFilter<N>::RecordEpoch() {
   epoch_dtheta_.setZero();
   epoch_dt_ = 0.0;
+  if (!opt_.every_imu_epoch && !step_closed_here_) return;
   result_.trajectory.push_back(nav_);
   result_.nav_std.emplace_back();
   if (step_closed_here_) {
@@ -655,32 +656,44 @@ void ForwardFilter<N>::RecordEpoch() {
 
 template <int N>
 KfResult ForwardFilter<N>::Run() {
-  const size_t n_imu = imu_.size();
+  const imu::ImuSpan imu_span = imu_.Span();
+  const size_t n_imu = imu_span.count;
   const size_t n_gnss = gnss_.size();
   for (size_t i = 1; i < n_gnss; ++i) {
     if (!(gnss_[i].t_s >= gnss_[i - 1].t_s)) {
       throw Error("GNSS series: epoch " + std::to_string(i) + " is not in time order");
     }
   }
-  // First IMU epoch at or after the initial time.
+  // First IMU epoch at or after the initial time, and the record before it.
+  imu_.Rewind();
+  imu::ImuSample first, before;
   size_t i0 = 0;
-  while (i0 < n_imu && imu_[i0].t_s < nav_.t_s - 1e-6) ++i0;
-  if (i0 >= n_imu) throw Error("IMU series: no epoch at or after the initial time");
-  nav_.t_s = imu_[i0].t_s;
+  bool has_first = false;
+  while (imu_.Next(&first)) {
+    if (!(first.t_s < nav_.t_s - 1e-6)) {
+      has_first = true;
+      break;
+    }
+    before = first;
+    ++i0;
+  }
+  if (!has_first) throw Error("IMU series: no epoch at or after the initial time");
+  nav_.t_s = first.t_s;
   R_nb_ = nav_.q_nb.toRotationMatrix();
   result_.state_size = N;
   result_.first_imu_index = i0;
   result_.gnss.gate_nis = gate_nis_;
 
   // Reserve everything the loop appends to.
-  const size_t n_out = n_imu - i0;
-  result_.trajectory.reserve(n_out);
-  result_.nav_std.reserve(n_out);
-  const double span = imu_.back().t_s - nav_.t_s;
+  const size_t n_out = n_imu > i0 ? n_imu - i0 : 1;
+  const double span = imu_span.last_t_s - nav_.t_s;
   const double dt_nominal = n_out > 1 ? span / static_cast<double>(n_out - 1) : 0.0;
   const double step = std::max(opt_.covariance_interval_s, dt_nominal);
   const size_t n_steps_est =
       (step > 0.0 ? static_cast<size_t>(span / step * 1.05) : 0) + n_gnss + 4;
+  const size_t n_epochs_est = opt_.every_imu_epoch ? n_out : std::min(n_out, n_steps_est);
+  result_.trajectory.reserve(n_epochs_est);
+  result_.nav_std.reserve(n_epochs_est);
   result_.sensors.reserve(n_steps_est);
   result_.gnss.epochs.reserve(n_gnss);
   RtsStorage& s = result_.rts;
@@ -737,8 +750,8 @@ KfResult ForwardFilter<N>::Run() {
   // The previous sample for coning and sculling at the first interval: the record ending
   // at t_0 when there is one before it, else a zero increment (no two-sample terms).
   if (i0 > 0) {
-    prev_dt_ = imu_[i0].t_s - imu_[i0 - 1].t_s;
-    prev_comp_ = Compensated(imu_[i0], prev_dt_);
+    prev_dt_ = first.t_s - before.t_s;
+    prev_comp_ = Compensated(first, prev_dt_);
   } else {
     prev_dt_ = 0.0;
     prev_comp_ = imu::ImuSample{};
@@ -750,17 +763,20 @@ KfResult ForwardFilter<N>::Run() {
   const bool vehicle_on = opt_.vehicle.Any();
   // Progress every 1 % of the records: one comparison per sample, no division.
   const size_t progress_every = std::max<size_t>(1, n_imu / 100);
-  size_t next_progress = opt_.progress ? i0 + progress_every : n_imu;
-  for (size_t i = i0 + 1; i < n_imu; ++i) {
+  size_t next_progress =
+      opt_.progress ? i0 + progress_every : std::numeric_limits<size_t>::max();
+  imu::ImuSample cur_raw;
+  double t_prev = first.t_s;
+  for (size_t i = i0 + 1; imu_.Next(&cur_raw); ++i) {
     if (i >= next_progress) {
-      opt_.progress(static_cast<double>(i) / static_cast<double>(n_imu));
+      opt_.progress(std::min(1.0, static_cast<double>(i) / static_cast<double>(n_imu)));
       next_progress += progress_every;
     }
-    const imu::ImuSample& cur_raw = imu_[i];
-    const double dt = cur_raw.t_s - imu_[i - 1].t_s;
+    const double dt = cur_raw.t_s - t_prev;
     if (!(dt > 0.0) || !std::isfinite(dt)) {
       throw Error("IMU series: epoch " + std::to_string(i) + " is not after the previous one");
     }
+    t_prev = cur_raw.t_s;
     const double tol = CoincidenceTolerance(dt);
     imu::ImuSample rest = cur_raw;
     // GNSS epochs strictly inside the interval split it.
@@ -782,6 +798,10 @@ KfResult ForwardFilter<N>::Run() {
     RecordEpoch();
   }
   CloseStep();  // the last interval, so every epoch has a std and the RTS a final step
+  if (!opt_.every_imu_epoch && step_closed_here_ &&
+      (result_.trajectory.empty() || result_.trajectory.back().t_s < nav_.t_s)) {
+    RecordEpoch();  // the last epoch, which closed no step inside the loop
+  }
   for (; g < n_gnss; ++g) mark(g, GnssStatus::kOutsideSpan);
   gs.mean_nis = gs.used > 0 ? nis_sum_ / gs.used : 0.0;
   ConstraintStats* cs[] = {&result_.vehicle.zero_velocity, &result_.vehicle.zero_angular_rate,
@@ -837,7 +857,13 @@ Eigen::MatrixXd StepCovariance(const RtsStorage& s, size_t k, bool after_update)
 
 KfResult RunForwardKf(const imu::ImuSeries& imu, const ins::GnssSeries& gnss, const KfInit& init,
                       const imu::ImuNoise& noise, const KfOptions& options) {
-  if (imu.empty()) throw Error("IMU series is empty");
+  imu::ImuSeriesSource source(imu);
+  return RunForwardKf(source, gnss, init, noise, options);
+}
+
+KfResult RunForwardKf(imu::ImuSource& imu, const ins::GnssSeries& gnss, const KfInit& init,
+                      const imu::ImuNoise& noise, const KfOptions& options) {
+  if (imu.Span().count == 0) throw Error("IMU series is empty");
   CheckOptions(options, noise);
   CheckInit(init);
   if (options.vehicle.NeedsStates()) {

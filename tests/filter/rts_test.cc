@@ -149,6 +149,48 @@ TEST(RtsTest, FrozenStatesAndLeverArm) {
   EXPECT_EQ(b.kf.state_size, kLeverStates);
 }
 
+// A source that only streams, as a file read once.
+class StreamOnly final : public imu::ImuSource {
+ public:
+  explicit StreamOnly(const imu::ImuSeries& s) : inner_(s) {}
+  void Rewind() override { inner_.Rewind(); }
+  bool Next(imu::ImuSample* s) override { return inner_.Next(s); }
+  imu::ImuSpan Span() const override { return inner_.Span(); }
+
+ private:
+  imu::ImuSeriesSource inner_;
+};
+
+// Output only at the covariance steps (a long mission read as a stream): the KF and RTS
+// states there are those of the run that outputs every IMU epoch, bit for bit; nothing else
+// is output, and the last epoch is.
+TEST(RtsTest, OutputAtTheStepsOnlyEqualsTheFullRunThere) {
+  const Truth& truth = OutageTruth();
+  ScenarioSetup setup = OutageSetup();
+  const ScenarioRun full = RunSeed(truth, setup, 7);
+  const RtsResult full_rts = RunRts(full.kf);
+  KfOptions opt = setup.options;
+  opt.every_imu_epoch = false;
+  StreamOnly source(full.imu);
+  const KfResult kf = RunForwardKf(source, full.gnss, full.init, setup.noise, opt);
+  const RtsResult rts = RunRts(kf);
+  ASSERT_EQ(kf.trajectory.size(), kf.rts.Steps());
+  ASSERT_LT(kf.trajectory.size(), full.kf.trajectory.size() / 5);
+  EXPECT_EQ(kf.trajectory.back().t_s, full.kf.trajectory.back().t_s);
+  EXPECT_EQ(kf.sensors.size(), full.kf.sensors.size());
+  size_t j = 0;
+  for (size_t k = 0; k < kf.trajectory.size(); ++k) {
+    while (j < full.kf.trajectory.size() && full.kf.trajectory[j].t_s < kf.trajectory[k].t_s) ++j;
+    ASSERT_LT(j, full.kf.trajectory.size());
+    ASSERT_EQ(kf.trajectory[k].t_s, full.kf.trajectory[j].t_s);
+    ASSERT_EQ(kf.trajectory[k].llh, full.kf.trajectory[j].llh) << k;
+    ASSERT_EQ(kf.nav_std[k].pos_ned_m, full.kf.nav_std[j].pos_ned_m) << k;
+    ASSERT_EQ(rts.trajectory[k].llh, full_rts.trajectory[j].llh) << k;
+    ASSERT_EQ(rts.trajectory[k].q_nb.coeffs(), full_rts.trajectory[j].q_nb.coeffs()) << k;
+    ASSERT_EQ(rts.nav_std[k].pos_ned_m, full_rts.nav_std[j].pos_ned_m) << k;
+  }
+}
+
 TEST(RtsTest, RequiresStoredForwardPass) {
   const Truth& truth = OutageTruth();
   ScenarioSetup setup = OutageSetup();

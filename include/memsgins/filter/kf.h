@@ -46,6 +46,7 @@
 #include "memsgins/filter/vehicle.h"
 #include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/imu/imu_source.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/ins/strapdown.h"
@@ -86,6 +87,10 @@ struct KfOptions {
   double min_gnss_std_m = 0.01;
   std::vector<OutageWindow> gnss_outages;
   bool store_for_rts = true;
+  // Output (trajectory, nav_std, and the epochs RTS smooths) at every IMU epoch; false: only
+  // at the epochs that close a covariance step (covariance_interval_s, GNSS and vehicle
+  // updates, the last epoch), so a long mission's outputs do not grow with the IMU rate.
+  bool every_imu_epoch = true;
   ins::StrapdownOptions strapdown;
   // Called with the fraction of the IMU records processed, about every 1 % (for a progress
   // display); empty = none.
@@ -210,6 +215,10 @@ struct KfResult : FilterSolution {
 // Runs the forward filter over the whole IMU series. Throws memsgins::Error on an empty or
 // non-increasing IMU series, unsorted GNSS epochs, a non-finite initial state or bad options.
 KfResult RunForwardKf(const imu::ImuSeries& imu, const ins::GnssSeries& gnss, const KfInit& init,
+                      const imu::ImuNoise& noise, const KfOptions& options);
+// The same reading the records from a source, once (a file read as a stream: with
+// options.every_imu_epoch false nothing in the result grows with the IMU rate).
+KfResult RunForwardKf(imu::ImuSource& imu, const ins::GnssSeries& gnss, const KfInit& init,
                       const imu::ImuNoise& noise, const KfOptions& options);
 
 }  // namespace memsgins::filter
