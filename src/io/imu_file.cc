@@ -179,6 +179,19 @@ void ForEachImuSample(const std::string& path, const ImuReadOptions& options,
   while (reader.Next(&s)) on_sample(s);
 }
 
+ImuFileSource::ImuFileSource(const std::string& path, const ImuReadOptions& options,
+                             const imu::ImuSpan& span)
+    : path_(path), options_(options), span_(span) {}
+
+ImuFileSource::~ImuFileSource() = default;
+
+void ImuFileSource::Rewind() { reader_ = std::make_unique<ImuFileReader>(path_, options_); }
+
+bool ImuFileSource::Next(imu::ImuSample* sample) {
+  if (!reader_) Rewind();
+  return reader_->Next(sample);
+}
+
 void WriteImuFile(const std::string& path, const imu::ImuSeries& samples, bool with_odometer) {
   AtomicFileWriter writer(path);
   auto out = std::back_inserter(writer.buffer());

@@ -55,7 +55,22 @@ void KeepInsideImuSpan(const std::string& gnss_source, double t0, double t1, Inp
 
 }  // namespace
 
-InputData ReadInputs(const ProcessingConfig& c) {
+bool CanStreamImu(const ProcessingConfig& c) {
+  return c.input_format != InputFormat::kGnssInsSim && !c.imu_format && !c.paths.imu.empty();
+}
+
+ImuReadOptions ImuFileOptions(const ProcessingConfig& c) {
+  ImuReadOptions o;
+  o.columns = c.imu_columns;
+  o.start_s = c.start_time_s;
+  o.end_s = c.end_time_s;
+  o.input_is_rates = c.imu_input_is_rates;
+  o.nominal_rate_hz = c.imu_rate_hz;
+  o.max_gap_s = c.imu_max_gap_s;
+  return o;
+}
+
+InputData ReadInputs(const ProcessingConfig& c, const InputOptions& options) {
   InputData d;
   std::string imu_source = c.paths.imu, gnss_source = c.paths.gnss;
   if (c.input_format == InputFormat::kGnssInsSim) {
@@ -92,20 +107,24 @@ InputData ReadInputs(const ProcessingConfig& c) {
       imu_week = csv.gps_week;
       Append(&d.warnings, csv.warnings);
     } else {
-      ImuReadOptions o;
-      o.columns = c.imu_columns;
-      o.start_s = c.start_time_s;
-      o.end_s = c.end_time_s;
-      o.input_is_rates = c.imu_input_is_rates;
-      o.nominal_rate_hz = c.imu_rate_hz;
-      o.max_gap_s = c.imu_max_gap_s;
-      ImuFileReader reader(c.paths.imu, o);
+      ImuFileReader reader(c.paths.imu, ImuFileOptions(c));
       imu::ImuSample s;
-      if (reader.Next(&s)) {
-        d.imu.reserve(std::min<size_t>(reader.EstimatedRecords(), size_t{1} << 28));
-        d.imu.push_back(s);
+      if (options.stream_imu) {
+        // Every record checked and counted, the first ones kept.
+        d.imu_streamed = true;
+        while (reader.Next(&s)) {
+          if (d.imu_span.count == 0) d.imu_span.first_t_s = s.t_s;
+          d.imu_span.last_t_s = s.t_s;
+          ++d.imu_span.count;
+          if (s.t_s - d.imu_span.first_t_s <= options.imu_prefix_s) d.imu.push_back(s);
+        }
+      } else {
+        if (reader.Next(&s)) {
+          d.imu.reserve(std::min<size_t>(reader.EstimatedRecords(), size_t{1} << 28));
+          d.imu.push_back(s);
+        }
+        while (reader.Next(&s)) d.imu.push_back(s);
       }
-      while (reader.Next(&s)) d.imu.push_back(s);
       if (reader.bridged_gaps() > 0) d.warnings.push_back(reader.gap_summary());
     }
     if (imu_week >= 0) {
@@ -159,10 +178,17 @@ InputData ReadInputs(const ProcessingConfig& c) {
       }
     }
   }
-  if (d.imu.size() < 2) {
+  if (!d.imu_streamed) {
+    d.imu_span.count = d.imu.size();
+    if (!d.imu.empty()) {
+      d.imu_span.first_t_s = d.imu.front().t_s;
+      d.imu_span.last_t_s = d.imu.back().t_s;
+    }
+  }
+  if (d.imu_span.count < 2 || d.imu.size() < 2) {
     throw InputError(imu_source, 0, "expected at least two IMU records in the time window");
   }
-  KeepInsideImuSpan(gnss_source, d.imu.front().t_s, d.imu.back().t_s, &d);
+  KeepInsideImuSpan(gnss_source, d.imu_span.first_t_s, d.imu_span.last_t_s, &d);
   if (!c.paths.truth_nav.empty()) {
     d.truth = ReadNavFile(c.paths.truth_nav);
   }

@@ -2,11 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <functional>
+#include <optional>
 
 #include "memsgins/error.h"
+#include "memsgins/io/nav_file.h"
 #include "memsgins/pipeline/log.h"
 
 namespace memsgins::pipeline {
@@ -184,31 +188,57 @@ int RunSmoothCommand(const SmoothArgs& args) {
   const auto t0 = std::chrono::steady_clock::now();
   StageTimes stages;
   const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
-  const JobData data = LoadJob(cfg);
+  // An i2Nav IMU file is read as a stream (pipeline/job.h LoadJob): nothing at the IMU rate
+  // stays in memory unless a truth file or an output format other than .nav needs it.
+  const JobData data = LoadJob(cfg, /*stream_imu=*/true);
   stages.End("read");
-  log.Info("memsgins smooth: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used",
-           args.config_path, io::ToString(cfg.kind), data.imu.size(),
-           data.imu.back().t_s - data.imu.front().t_s, data.gnss.size());
+  const imu::ImuSpan span = ImuSpanOf(data);
+  log.Info("memsgins smooth: {} ({}), {} IMU records over {:.1f} s{}, {} GNSS fixes used",
+           args.config_path, io::ToString(cfg.kind), span.count, span.last_t_s - span.first_t_s,
+           data.imu_stream ? " (read as a stream)" : "", data.gnss.size());
   const bool need_rts = cfg.smoother.init_from == io::SmootherInit::kRts;
   const FilterOutputs f = RunFilter(data, need_rts);
   stages.End(need_rts ? "kf+rts" : "kf");
   const std::string& dir = cfg.paths.output_dir;
+  // Streamed: DIR/fg.nav is written as the smoother propagates (atomically: it appears only
+  // when complete), and the trajectory is kept only for the scoring or the other formats.
+  const bool streamed = data.imu_stream.has_value();
+  const auto& formats = cfg.output.formats;
+  const bool nav_wanted =
+      std::find(formats.begin(), formats.end(), io::OutputFormat::kNav) != formats.end();
+  const bool keep = !data.truth.empty() ||
+                    std::any_of(formats.begin(), formats.end(),
+                                [](io::OutputFormat x) { return x != io::OutputFormat::kNav; });
+  std::optional<io::NavFileWriter> nav;
+  ins::Trajectory kept;
+  std::function<void(const ins::NavState&)> on_epoch;
+  if (streamed) {
+    if (nav_wanted) nav.emplace((std::filesystem::path(dir) / "fg.nav").string());
+    on_epoch = [&](const ins::NavState& s) {
+      if (nav) nav->Add(s);
+      if (keep) kept.push_back(s);
+    };
+  }
   std::optional<Solution> fg_or_none;
   try {
-    fg_or_none = RunSmoother(data, InitialGuessFor(cfg, f));
+    fg_or_none = RunSmoother(data, InitialGuessFor(cfg, f), on_epoch);
+    if (nav) nav->Commit();
   } catch (const Error& e) {
+    nav.reset();  // nothing of a half-written fg.nav is left
     // Keep what the forward pass gives: write the KF (and RTS) result, say what to try.
     WriteSolution(f.kf, dir, data);
     if (f.rts) WriteSolution(*f.rts, dir, data);
-    log.Warn("the smoother failed ({}); the {} result{} written to {} instead. Try "
+    log.Warn("the smoother failed ({}); the {} result{} written to {} instead{}. Try "
               "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger "
               "initial attitude std.",
-              e.what(), f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir);
+              e.what(), f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir,
+              streamed ? " (at the KF's covariance steps: the IMU was streamed)" : "");
     return 3;
   }
   Solution& fg = *fg_or_none;
+  if (streamed) fg.trajectory = std::move(kept);
   stages.End("smoother");
-  WriteSolution(fg, dir, data);
+  WriteSolution(fg, dir, data, /*nav_written=*/streamed);
   WriteVehicleOutputs(data, {&fg});
   stages.End("write");
   const std::optional<Score> sc = ScoreSolution(fg, data);

@@ -57,26 +57,77 @@ std::vector<eval::TimeWindow> ExpandOutages(const io::OutageSettings& o, double 
   return out;
 }
 
-JobData LoadJob(const io::ProcessingConfig& config) {
+namespace {
+
+// An IMU file read as a stream with the calibration compensation of PrepareInputs.
+class CompensatedFileSource final : public imu::ImuSource {
+ public:
+  explicit CompensatedFileSource(const ImuStream& s)
+      : stream_(s), file_(s.path, s.options, s.span) {}
+  void Rewind() override {
+    file_.Rewind();
+    if (stream_.calibration) compensator_.emplace(*stream_.calibration, stream_.nominal_dt_s);
+  }
+  bool Next(imu::ImuSample* sample) override {
+    if (!file_.Next(sample)) return false;
+    if (compensator_) *sample = compensator_->Compensate(*sample);
+    return true;
+  }
+  imu::ImuSpan Span() const override { return stream_.span; }
+
+ private:
+  const ImuStream& stream_;
+  io::ImuFileSource file_;
+  std::optional<imu::ImuCompensator> compensator_;
+};
+
+JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
+                    ins::Trajectory truth, std::optional<ImuStream> stream);
+
+}  // namespace
+
+JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu) {
   // The readers the configuration's input formats select, and the checks across files
   // (io/inputs.h); their warnings (IMU gaps bridged, GNSS outside the IMU span) go to the user.
   Log& log = Log::Get();
   log.Progress("reading inputs", 0.0);
-  io::InputData in = io::ReadInputs(config);
+  io::InputOptions io_options;
+  io_options.stream_imu = stream_imu && !config.vehicle.Any() && io::CanStreamImu(config);
+  io::InputData in = io::ReadInputs(config, io_options);
   log.EndProgress();
   for (const std::string& w : in.warnings) log.Warn("{}", w);
   for (const std::string& n : in.notes) log.Detail("{}", n);
-  log.Detail("read {} IMU records from {}, {} GNSS fixes, {} truth epochs", in.imu.size(),
+  log.Detail("read {} IMU records from {}{}, {} GNSS fixes, {} truth epochs", in.imu_span.count,
              config.paths.imu.empty() ? config.paths.gnss_ins_sim_dir : config.paths.imu,
-             in.gnss.size(), in.truth.size());
-  return PrepareJob(config, std::move(in.imu), std::move(in.gnss), std::move(in.truth));
+             in.imu_streamed ? " (to be streamed)" : "", in.gnss.size(), in.truth.size());
+  std::optional<ImuStream> stream;
+  if (in.imu_streamed) {
+    stream.emplace();
+    stream->path = config.paths.imu;
+    stream->options = io::ImuFileOptions(config);
+    stream->span = in.imu_span;
+  }
+  return PrepareWith(config, std::move(in.imu), std::move(in.gnss), std::move(in.truth),
+                     std::move(stream));
+}
+
+std::unique_ptr<imu::ImuSource> OpenImu(const JobData& data) {
+  if (data.imu_stream) return std::make_unique<CompensatedFileSource>(*data.imu_stream);
+  return std::make_unique<imu::ImuSeriesSource>(data.imu);
+}
+
+imu::ImuSpan ImuSpanOf(const JobData& data) {
+  if (data.imu_stream) return data.imu_stream->span;
+  return imu::ImuSeriesSource(data.imu).Span();
 }
 
 namespace {
 
 // Reads nothing: the compensation, outages, GNSS selection and initial state of PrepareJob.
+// With stream, imu holds only the first records (for the alignment): the span is the
+// stream's, and the compensation is recorded in it for the later reads.
 JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
-                      ins::GnssSeries gnss, ins::Trajectory truth) {
+                      ins::GnssSeries gnss, ins::Trajectory truth, ImuStream* stream) {
   JobData d;
   d.config = config;
   Log& log = Log::Get();
@@ -86,7 +137,8 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
   if (d.imu.size() < 2) {
     throw InputError(config.paths.imu, 0, "expected at least two IMU records in the time window");
   }
-  const double t0 = d.imu.front().t_s, t1 = d.imu.back().t_s;
+  const double t0 = stream ? stream->span.first_t_s : d.imu.front().t_s;
+  const double t1 = stream ? stream->span.last_t_s : d.imu.back().t_s;
 
   // Remove the deterministic sensor errors with the calibration values, except in the
   // experiment that deliberately leaves them in.
@@ -95,6 +147,10 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
                                                       : d.imu[1].t_s - d.imu[0].t_s;
     d.imu = imu::ImuCompensator(*config.calibration, nominal_dt).Compensate(d.imu);
     d.compensated = true;
+    if (stream) {
+      stream->calibration = *config.calibration;
+      stream->nominal_dt_s = nominal_dt;
+    }
   }
 
   d.imposed_outages = ExpandOutages(config.outages, t0, t1);
@@ -178,9 +234,18 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
 
 }  // namespace
 
-JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
-                   ins::Trajectory truth) {
-  JobData d = PrepareInputs(config, std::move(imu), std::move(gnss), std::move(truth));
+namespace {
+
+JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
+                    ins::Trajectory truth, std::optional<ImuStream> stream) {
+  JobData d = PrepareInputs(config, std::move(imu), std::move(gnss), std::move(truth),
+                            stream ? &*stream : nullptr);
+  if (stream) {
+    // The first records served the alignment; the estimators read the file.
+    d.imu.clear();
+    d.imu.shrink_to_fit();
+    d.imu_stream = std::move(stream);
+  }
   if (d.config.vehicle.Still()) {
     const auto t0 = Clock::now();
     d.still_intervals = DetectStillIntervals(d);
@@ -192,6 +257,13 @@ JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::
   return d;
 }
 
+}  // namespace
+
+JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
+                   ins::Trajectory truth) {
+  return PrepareWith(config, std::move(imu), std::move(gnss), std::move(truth), std::nullopt);
+}
+
 void WriteSolution(const Solution& s, const std::string& dir) {
   const std::string base = (std::filesystem::path(dir) / s.name).string();
   io::WriteNavFile(base + ".nav", s.trajectory);
@@ -199,13 +271,14 @@ void WriteSolution(const Solution& s, const std::string& dir) {
   io::WriteImuErrorFile(base + "_imu_errors.txt", s.sensor_records);
 }
 
-void WriteSolution(const Solution& s, const std::string& dir, const JobData& data) {
+void WriteSolution(const Solution& s, const std::string& dir, const JobData& data,
+                   bool nav_written) {
   const std::string base = (std::filesystem::path(dir) / s.name).string();
   const io::OutputSettings& out = data.config.output;
   for (const io::OutputFormat f : out.formats) {
     switch (f) {
       case io::OutputFormat::kNav:
-        io::WriteNavFile(base + ".nav", s.trajectory);
+        if (!nav_written) io::WriteNavFile(base + ".nav", s.trajectory);
         break;
       case io::OutputFormat::kCsv:
         io::WriteTrajectoryCsv(base + ".csv", s.trajectory, s.std_records);
@@ -452,9 +525,12 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
   }
   const io::VehicleSettings& veh = data.config.vehicle;
   opt.vehicle = MakeVehicleOptions(veh, data.still_intervals, true);
+  // A streamed IMU: output at the covariance steps only (all the smoother's guess needs).
+  opt.every_imu_epoch = !data.imu_stream;
   const auto t0 = Clock::now();
+  const std::unique_ptr<imu::ImuSource> imu = OpenImu(data);
   const filter::KfResult kf =
-      filter::RunForwardKf(data.imu, data.gnss, MakeKfInit(data), data.config.noise, opt);
+      filter::RunForwardKf(*imu, data.gnss, MakeKfInit(data), data.config.noise, opt);
   out.kf = ToSolution("kf", kf);
   out.kf.seconds = SecondsSince(t0);
   nlohmann::json g = {{"used", kf.gnss.used},

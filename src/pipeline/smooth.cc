@@ -64,10 +64,12 @@ const io::ImuErrorRecord* RecordAt(const std::vector<io::ImuErrorRecord>& r, dou
 
 }  // namespace
 
-Solution RunSmoother(const JobData& data, const Solution& guess) {
+Solution RunSmoother(const JobData& data, const Solution& guess,
+                     const std::function<void(const ins::NavState&)>& on_epoch) {
   const io::ProcessingConfig& c = data.config;
   graph::SmootherInput in;
-  in.imu = data.imu;
+  const std::unique_ptr<imu::ImuSource> imu = OpenImu(data);  // no copy of data.imu
+  in.imu_source = imu.get();
   in.gnss = data.gnss;
   in.lever_arm_b = c.lever_arm_b_m;
   in.noise = c.noise;
@@ -101,6 +103,7 @@ Solution RunSmoother(const JobData& data, const Solution& guess) {
 
   if (c.vehicle.Still()) in.still_intervals = data.still_intervals;
   graph::SmootherOptions opt = MakeOptions(c);
+  if (on_epoch) opt.dense_sink = [&on_epoch](const graph::SmoothedState& d) { on_epoch(d.state); };
   Log& log = Log::Get();
   if (log.ProgressEnabled()) {
     opt.progress = [&log](const std::string& stage, double f) {

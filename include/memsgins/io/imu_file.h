@@ -16,6 +16,7 @@
 #include <string>
 
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/imu/imu_source.h"
 
 namespace memsgins::io {
 
@@ -92,6 +93,23 @@ class ImuFileReader final {
   int checked_ = 0;
   double sum_specific_force_mps2_ = 0.0;
   bool check_done_ = false;
+};
+
+// An IMU file read again from its start at each Rewind (an imu::ImuSource for missions too
+// long to hold): span is what a first reading found (ReadInputs with stream_imu).
+class ImuFileSource final : public imu::ImuSource {
+ public:
+  ImuFileSource(const std::string& path, const ImuReadOptions& options, const imu::ImuSpan& span);
+  ~ImuFileSource() override;
+  void Rewind() override;
+  bool Next(imu::ImuSample* sample) override;
+  imu::ImuSpan Span() const override { return span_; }
+
+ private:
+  std::string path_;
+  ImuReadOptions options_;
+  imu::ImuSpan span_;
+  std::unique_ptr<ImuFileReader> reader_;
 };
 
 // Reads the whole window of an IMU file.

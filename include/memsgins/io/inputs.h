@@ -15,21 +15,38 @@
 #include <vector>
 
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/imu/imu_source.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/io/config.h"
+#include "memsgins/io/imu_file.h"
 
 namespace memsgins::io {
 
 struct InputData {
-  imu::ImuSeries imu;                 // inside the time window
+  imu::ImuSeries imu;                 // inside the time window (streamed: its first records)
+  imu::ImuSpan imu_span;              // first and last record times, count (always set)
+  bool imu_streamed = false;          // InputOptions::stream_imu took effect
   ins::GnssSeries gnss;               // inside the time window and the IMU span
   ins::Trajectory truth;              // empty without one
   std::vector<std::string> warnings;  // for the user: gaps bridged, fixes dropped, ...
   std::vector<std::string> notes;     // detail: what was read, fixes per quality, ...
 };
 
+struct InputOptions {
+  // Read an i2Nav IMU file once to check it and learn its span, keeping only the records of
+  // its first imu_prefix_s seconds (for the alignment): the estimators then read it again as
+  // a stream (ImuFileSource with ImuFileOptions). Other IMU formats are read whole.
+  bool stream_imu = false;
+  double imu_prefix_s = 900.0;
+};
+
 // Reads every input of config. Throws memsgins::Error (InputError with file and line).
-InputData ReadInputs(const ProcessingConfig& config);
+InputData ReadInputs(const ProcessingConfig& config, const InputOptions& options = {});
+
+// Whether config's IMU can be streamed (an i2Nav IMU file).
+bool CanStreamImu(const ProcessingConfig& config);
+// The reader options of config's i2Nav IMU file.
+ImuReadOptions ImuFileOptions(const ProcessingConfig& config);
 
 }  // namespace memsgins::io

@@ -5,12 +5,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "memsgins/eval/metrics.h"
+#include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/imu/imu_source.h"
+#include "memsgins/io/imu_file.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/ins/still_detector.h"
@@ -20,9 +25,22 @@
 namespace memsgins::pipeline {
 
 // The inputs of a job, read and prepared.
+// An IMU file the estimators read again at each pass instead of holding it (LoadJob with
+// stream_imu): the reader options of the configuration, and the calibration compensation
+// (imu::ImuCompensator) applied to each record as it is read.
+struct ImuStream {
+  std::string path;
+  io::ImuReadOptions options;
+  std::optional<imu::ImuErrorModel> calibration;
+  double nominal_dt_s = 0.0;
+  imu::ImuSpan span;  // the file's window, as the first reading found it
+};
+
 struct JobData {
   io::ProcessingConfig config;
   imu::ImuSeries imu;             // inside the time window, calibration compensated when asked
+                                  // (empty when imu_stream is set)
+  std::optional<ImuStream> imu_stream;
   ins::GnssSeries gnss_all;       // every fix read inside the IMU span
   ins::GnssSeries gnss;           // the fixes the estimators may use (imposed outages and the
                                   // std threshold removed)
@@ -38,8 +56,17 @@ struct JobData {
   double still_detection_s = 0.0;
 };
 
-// Reads and checks every input of the configuration. Throws memsgins::Error.
-JobData LoadJob(const io::ProcessingConfig& config);
+// Reads and checks every input of the configuration. Throws memsgins::Error. With
+// stream_imu, an i2Nav IMU file is read once to be checked (its first records kept for the
+// alignment, then dropped) and left on disk for the estimators to stream (JobData::imu_stream)
+// when no land-vehicle constraint is on (the still detection holds the records); otherwise,
+// and for the other IMU formats, it is read whole.
+JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu = false);
+// The IMU records as the estimators read them: over data.imu, or from data.imu_stream's file
+// (the source must not outlive data).
+std::unique_ptr<imu::ImuSource> OpenImu(const JobData& data);
+// First and last record times and count of the records the estimators read.
+imu::ImuSpan ImuSpanOf(const JobData& data);
 // The same from data already in memory (the Monte Carlo driver's simulated sets).
 JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
                    ins::Trajectory truth);
@@ -84,8 +111,10 @@ struct Solution {
 // Writes DIR/<name>.nav, DIR/<name>_std.txt, DIR/<name>_imu_errors.txt.
 void WriteSolution(const Solution& solution, const std::string& dir);
 // The same with the trajectory in every format of data.config.output.formats (.nav, .csv,
-// .kml with data.outages highlighted, .sbet; io/trajectory_export.h).
-void WriteSolution(const Solution& solution, const std::string& dir, const JobData& data);
+// .kml with data.outages highlighted, .sbet; io/trajectory_export.h); nav_written: the .nav
+// file was streamed already (the trajectory may then be empty when no other format wants it).
+void WriteSolution(const Solution& solution, const std::string& dir, const JobData& data,
+                   bool nav_written = false);
 
 // Errors against the truth, per-outage drift and NEES (null JSON without a truth).
 struct Score {
@@ -105,8 +134,11 @@ struct FilterOutputs {
 };
 FilterOutputs RunFilter(const JobData& data, bool rts);
 
-// The factor-graph smoother on a job, initialised from a KF or RTS solution.
-Solution RunSmoother(const JobData& data, const Solution& initial_guess);
+// The factor-graph smoother on a job, initialised from a KF or RTS solution. With on_epoch
+// the dense output goes there epoch by epoch, in time order, and the returned trajectory is
+// empty (a writer streaming it to disk); std and sensor records are at the nodes either way.
+Solution RunSmoother(const JobData& data, const Solution& initial_guess,
+                     const std::function<void(const ins::NavState&)>& on_epoch = {});
 
 // Writes a JSON document atomically.
 void WriteJson(const std::string& path, const nlohmann::json& doc);
