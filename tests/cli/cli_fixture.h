@@ -67,6 +67,18 @@ inline void WriteLines(const fs::path& p, const std::vector<std::string>& lines)
 }
 
 // Data lines of a text file (not blank, not starting with '#').
+// Files in dir whose name contains ".tmp." (an AtomicFileWriter's temporaries).
+inline std::vector<std::string> Temporaries(const fs::path& dir) {
+  std::vector<std::string> t;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return t;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp.") != std::string::npos) t.push_back(name);
+  }
+  return t;
+}
+
 inline std::vector<std::string> DataLines(const fs::path& p) {
   std::vector<std::string> out;
   std::istringstream in(ReadText(p));

@@ -17,17 +17,6 @@ std::vector<std::string> Fields(const std::string& line) {
   return f;
 }
 
-// Files in dir whose name contains ".tmp." (an AtomicFileWriter's temporaries).
-std::vector<std::string> Temporaries(const fs::path& dir) {
-  std::vector<std::string> t;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return t;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.find(".tmp.") != std::string::npos) t.push_back(name);
-  }
-  return t;
-}
 
 // The filter on a static data set: one .nav line per IMU record, at the IMU epochs, and the
 // position held within metres of the GNSS point (a broken filter drifts by kilometres in 60 s

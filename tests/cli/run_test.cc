@@ -12,6 +12,8 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include <sstream>
+
 #include "cli/cli_fixture.h"
 
 namespace memsgins::cli_test {
@@ -155,6 +157,39 @@ TEST_F(CliTest, SmootherThatDoesNotConvergeSaysWhatToTryAndTheKfRtsResultsAreWri
   const nlohmann::json c = ReadJson(OutDir() / "comparison.json");
   EXPECT_FALSE(c["estimators"]["fg"]["solver"]["converged"].get<bool>()) << c["estimators"]["fg"];
   EXPECT_EQ(c["estimators"]["fg"]["solver"]["iterations"].get<int>(), 1);
+}
+
+// `smooth` streams an i2Nav IMU file (read to check it, then by the KF, the preintegration
+// and the output) where `compare` holds it: the same smoothed trajectory, every IMU epoch in
+// fg.nav, and the other formats (here CSV) written from the same epochs.
+TEST_F(CliTest, SmoothStreamsTheImuAndAgreesWithCompare) {
+  ConfigAt(ConfigLine("  enabled: false")) = "  enabled: true";
+  config_.insert(config_.begin() + ConfigLine("  dir: out"), "  formats: [nav, csv]");
+  WriteAll();
+  const RunResult s = Run({"smooth", ConfigPath().string(), "--out", (dir_ / "s").string()});
+  ASSERT_EQ(s.exit_code, 0) << s;
+  EXPECT_NE(s.out.find("(read as a stream)"), std::string::npos) << s;
+  const RunResult c = Run({"compare", ConfigPath().string(), "--out", (dir_ / "c").string()});
+  ASSERT_EQ(c.exit_code, 0) << c;
+  const std::vector<std::string> a = DataLines(dir_ / "s" / "fg.nav");
+  const std::vector<std::string> b = DataLines(dir_ / "c" / "fg.nav");
+  ASSERT_EQ(a.size(), static_cast<size_t>(kImuRecords));
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(DataLines(dir_ / "s" / "fg.csv").size(), DataLines(dir_ / "c" / "fg.csv").size());
+  double max_dpos_deg = 0.0, max_dh_m = 0.0, max_datt_deg = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    std::istringstream x(a[k]), y(b[k]);
+    std::vector<double> u(11), v(11);
+    for (int i = 0; i < 11; ++i) x >> u[i], y >> v[i];
+    ASSERT_EQ(u[1], v[1]) << k;  // the same epochs
+    max_dpos_deg = std::max({max_dpos_deg, std::abs(u[2] - v[2]), std::abs(u[3] - v[3])});
+    max_dh_m = std::max(max_dh_m, std::abs(u[4] - v[4]));
+    for (int i = 8; i < 11; ++i) max_datt_deg = std::max(max_datt_deg, std::abs(u[i] - v[i]));
+  }
+  EXPECT_LT(max_dpos_deg, 1e-8);  // 1 mm
+  EXPECT_LT(max_dh_m, 1e-3);
+  EXPECT_LT(max_datt_deg, 1e-4);
+  EXPECT_TRUE(Temporaries(dir_ / "s").empty());
 }
 
 // Not on a terminal: no progress line (no carriage return, no "NN %") on stderr, and the
