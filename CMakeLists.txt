@@ -55,7 +55,7 @@ endfunction()
 
 memsgins_layer(math     DEPS Eigen3::Eigen)
 memsgins_layer(earth    DEPS memsgins_math ${GeographicLib_LIBRARIES})
-memsgins_layer(imu      DEPS memsgins_math)
+memsgins_layer(imu      DEPS memsgins_math Threads::Threads)
 memsgins_layer(ins      DEPS memsgins_earth memsgins_imu)
 memsgins_layer(io       DEPS memsgins_ins yaml-cpp fmt::fmt)
 memsgins_layer(filter   DEPS memsgins_ins)

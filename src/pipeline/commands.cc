@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+
+#include <sys/resource.h>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -177,6 +179,13 @@ nlohmann::json EstimatorJson(const Solution& s, const std::optional<Score>& sc) 
   return e;
 }
 
+// Peak resident memory of this process so far [MiB] (getrusage; Linux reports KiB).
+double PeakRssMib() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
 const Solution& InitialGuessFor(const io::ProcessingConfig& cfg, const FilterOutputs& f) {
   return (cfg.smoother.init_from == io::SmootherInit::kRts && f.rts) ? *f.rts : f.kf;
 }
@@ -244,14 +253,19 @@ int RunSmoothCommand(const SmoothArgs& args) {
   const std::optional<Score> sc = ScoreSolution(fg, data);
   stages.End("score");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!data.truth.empty() || cfg.vehicle.Any()) {
+  {
+    // Always: the solver statistics, the stage times and the peak memory matter without a
+    // truth too (the errors are added with one).
     nlohmann::json summary;
     summary["config"] = args.config_path;
+    summary["imu_records"] = span.count;
+    summary["imu_streamed"] = streamed;
     summary["vehicle"] = VehicleJson(data);
     summary["estimators"]["fg"] = EstimatorJson(fg, sc);
     summary["initial_guess"] = InitialGuessFor(cfg, f).name;
     summary["total_seconds"] = total;
     summary["stages"] = stages.Json();
+    summary["peak_rss_mib"] = PeakRssMib();
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
   log.Info("{}", FormatTable({&fg}, {sc}));

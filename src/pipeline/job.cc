@@ -112,7 +112,11 @@ JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu) {
 }
 
 std::unique_ptr<imu::ImuSource> OpenImu(const JobData& data) {
-  if (data.imu_stream) return std::make_unique<CompensatedFileSource>(*data.imu_stream);
+  if (data.imu_stream) {
+    // Parsed and compensated ahead on the second core.
+    return std::make_unique<imu::PrefetchingSource>(
+        std::make_unique<CompensatedFileSource>(*data.imu_stream));
+  }
   return std::make_unique<imu::ImuSeriesSource>(data.imu);
 }
 

@@ -2,7 +2,13 @@
 // IMU through this, so a mission is either held in memory (ImuSeriesSource) or read from its
 // file once per pass (pipeline/stream.h), and nothing at the IMU rate has to stay in memory.
 #pragma once
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
 
 #include "memsgins/imu/imu_sample.h"
 
@@ -52,6 +58,44 @@ class ImuSeriesSource final : public ImuSource {
  private:
   const ImuSeries& series_;
   std::size_t next_ = 0;
+};
+
+// Reads another source ahead in a second thread, a chunk of records at a time (at most two
+// chunks waiting), so that parsing a file overlaps the estimator's work on a second core. The
+// records and their order are those of the inner source; an exception the inner source
+// throws (a bad line) is thrown again by Next at the record where it happened.
+class PrefetchingSource final : public ImuSource {
+ public:
+  explicit PrefetchingSource(std::unique_ptr<ImuSource> inner,
+                             std::size_t chunk_records = std::size_t{1} << 14);
+  ~PrefetchingSource() override;
+  PrefetchingSource(const PrefetchingSource&) = delete;
+  PrefetchingSource& operator=(const PrefetchingSource&) = delete;
+  void Rewind() override;
+  bool Next(ImuSample* sample) override;
+  ImuSpan Span() const override { return inner_->Span(); }
+  const ImuSeries* Series() const override { return inner_->Series(); }
+
+ private:
+  struct Chunk {
+    ImuSeries records;
+    bool last = false;            // nothing after this chunk
+    std::exception_ptr error;     // thrown after the chunk's records
+  };
+  void Stop();
+  void Produce();
+
+  std::unique_ptr<ImuSource> inner_;
+  std::size_t chunk_records_;
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Chunk> ready_;
+  bool stop_ = false;
+  bool started_ = false;
+  Chunk current_;
+  std::size_t next_ = 0;
+  bool done_ = false;
 };
 
 }  // namespace memsgins::imu
