@@ -28,6 +28,9 @@
 #                    a step whose peak, extrapolated from a shorter mission, exceeds it is skipped
 #   --results FILE   append the table here (default benchmarks/results/macro_<date>.md);
 #                    --no-results: stdout only
+#   --no-truth       run every estimator step on a copy of the configuration without the truth
+#                    files (config_notruth.yaml): the job as a user runs it, no scoring, and for
+#                    `smooth` nothing at the IMU rate held in memory (the IMU streamed)
 #   --sim-bench PATH also run sim_bench for the 1 h generation in memory and the 1 kHz
 #                    round trip (BM_SimulateOneHour, BM_RoundTrip30Min/1000)
 #   -h, --help
@@ -41,6 +44,7 @@ bin="${MEMSGINS_BIN:-$repo/build/memsgins}"
 scratch="${TMPDIR:-/tmp}/memsgins_macro"
 steps="simulate,filter,rts,smooth,smooth_nostd,compare"
 reuse=0
+no_truth=0
 clean=0
 clean_only=0
 timeout_s=900
@@ -64,6 +68,7 @@ while [[ $# -gt 0 ]]; do
     --max-mem) max_mem_mib="$2"; shift 2 ;;
     --results) results="$2"; shift 2 ;;
     --no-results) results=""; shift ;;
+    --no-truth) no_truth=1; shift ;;
     --sim-bench) sim_bench="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     all) missions=(10min 1h 4h 10h); shift ;;
@@ -151,6 +156,14 @@ predict_peak() {
     'BEGIN { printf "%d", p * r / r0 }'
 }
 
+# The configuration the estimator steps run: the simulated one, or (--no-truth) a copy
+# without its truth files.
+config_of() {  # data_dir
+  if [[ $no_truth -eq 0 ]]; then echo "$1/config.yaml"; return; fi
+  grep -v '^ *truth_\(nav\|imu_errors\)_path:' "$1/config.yaml" >"$1/config_notruth.yaml"
+  echo "$1/config_notruth.yaml"
+}
+
 rows=()
 add_row() { rows+=("$1"); echo "$1"; }
 
@@ -191,7 +204,7 @@ sep="|---|---:|---|---:|---:|---:|---|---|"
 
 start_date="$(date '+%Y-%m-%d %H:%M %Z')"
 echo "memsgins macro benchmarks, $start_date, $(nproc) cores, $(awk '/^MemTotal:/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo) RAM"
-echo "binary: $bin; scratch: $scratch; timeout ${timeout_s} s; memory limit ${max_mem_mib} MiB"
+echo "binary: $bin; scratch: $scratch; timeout ${timeout_s} s; memory limit ${max_mem_mib} MiB$( [[ $no_truth -eq 1 ]] && echo "; configurations without the truth files (--no-truth)")"
 [[ $have_gnu_time -eq 1 ]] || echo "note: /usr/bin/time missing (Debian package 'time'): bash timing, peak RSS by polling VmHWM"
 echo
 echo "$header"
@@ -211,16 +224,17 @@ for m in "${missions[@]}"; do
         if [[ $reuse -eq 1 && -f "$data/config.yaml" ]]; then continue; fi
         safe_rm "$data"
         cmd=("$bin" simulate "$scenario" --out "$data"); est="simulate (write data)" ;;
-      filter) cmd=("$bin" filter "$data/config.yaml" --out "$data/out_filter"); est="KF" ;;
-      rts) cmd=("$bin" filter "$data/config.yaml" --rts --out "$data/out_rts"); est="KF + RTS" ;;
-      smooth) cmd=("$bin" smooth "$data/config.yaml" --out "$data/out_smooth"); est="smoother (KF + RTS + FG, std)" ;;
+      filter) cmd=("$bin" filter "$(config_of "$data")" --out "$data/out_filter"); est="KF" ;;
+      rts) cmd=("$bin" filter "$(config_of "$data")" --rts --out "$data/out_rts"); est="KF + RTS" ;;
+      smooth) cmd=("$bin" smooth "$(config_of "$data")" --out "$data/out_smooth"); est="smoother (KF + RTS + FG, std)" ;;
       smooth_nostd)
         [[ -f "$data/config.yaml" ]] || die "no $data/config.yaml (run the simulate step)"
-        sed 's/^\( *compute_covariance:\).*/\1 false/' "$data/config.yaml" >"$data/config_nostd.yaml"
-        grep -q 'compute_covariance: false' "$data/config_nostd.yaml" ||
-          die "could not switch off smoother.compute_covariance in $data/config.yaml"
-        cmd=("$bin" smooth "$data/config_nostd.yaml" --out "$data/out_smooth_nostd"); est="smoother, no std" ;;
-      compare) cmd=("$bin" compare "$data/config.yaml" --out "$data/out_compare"); est="compare (KF, RTS, FG, report)" ;;
+        base="$(config_of "$data")"
+        sed 's/^\( *compute_covariance:\).*/\1 false/' "$base" >"${base%.yaml}_nostd.yaml"
+        grep -q 'compute_covariance: false' "${base%.yaml}_nostd.yaml" ||
+          die "could not switch off smoother.compute_covariance in $base"
+        cmd=("$bin" smooth "${base%.yaml}_nostd.yaml" --out "$data/out_smooth_nostd"); est="smoother, no std" ;;
+      compare) cmd=("$bin" compare "$(config_of "$data")" --out "$data/out_compare"); est="compare (KF, RTS, FG, report)" ;;
       *) die "unknown step '$step'" ;;
     esac
     if [[ "$step" != simulate && ! -f "$data/config.yaml" ]]; then
