@@ -16,7 +16,8 @@
 # (markdown) goes to stdout and is appended to benchmarks/results/macro_<date>.md.
 #
 # Usage: benchmarks/macro.sh [options] [MISSION...]
-#   MISSION          10min 1h 4h 10h, or all (default: 10min 1h; 4h and 10h take long)
+#   MISSION          10min 1h 4h 10h, or all (default: 10min 1h; 4h and 10h take long);
+#                    1h_1khz: the 1 h drive with a 1 kHz IMU (not in all)
 #   --bin PATH       the memsgins executable (default: $MEMSGINS_BIN, else build/memsgins)
 #   --scratch DIR    data and outputs (default: ${TMPDIR:-/tmp}/memsgins_macro)
 #   --steps LIST     comma-separated subset of simulate,filter,rts,smooth,smooth_nostd,compare
@@ -72,7 +73,7 @@ while [[ $# -gt 0 ]]; do
     --sim-bench) sim_bench="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     all) missions=(10min 1h 4h 10h); shift ;;
-    10min|1h|4h|10h) missions+=("$1"); shift ;;
+    10min|1h|1h_1khz|4h|10h) missions+=("$1"); shift ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
@@ -143,7 +144,7 @@ run_timed() {
 }
 
 mission_label() {
-  case "$1" in 10min) echo "10 min" ;; 1h) echo "1 h" ;; 4h) echo "4 h" ;; 10h) echo "10 h" ;; esac
+  case "$1" in 10min) echo "10 min" ;; 1h) echo "1 h" ;; 1h_1khz) echo "1 h, 1 kHz" ;; 4h) echo "4 h" ;; 10h) echo "10 h" ;; esac
 }
 
 # Extrapolated peak (MiB) of STEP for a mission of RECORDS IMU records, from the largest

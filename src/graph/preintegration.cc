@@ -131,8 +131,10 @@ void Preintegration::Step(const imu::ImuSample& prev_raw, double prev_dt,
   const double h = 0.5 * dt;
   const Mat3 R_k = dR_;
   const Vec3 a = R_k * dv;
-  const Mat3 R_next = R_k * math::ExpSO3(dtheta);
-  const Mat3 B = R_next * math::RightJacobianSO3(dtheta);
+  Mat3 exp_dtheta, jr_dtheta;
+  math::ExpAndRightJacobianSO3(dtheta, &exp_dtheta, &jr_dtheta);
+  const Mat3 R_next = R_k * exp_dtheta;
+  const Mat3 B = R_next * jr_dtheta;
 
   // Bias Jacobians (header comment). dv' depends on the biases through dv - ba dt and
   // the sculling half-turn dtheta x dv / 2.

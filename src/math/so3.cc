@@ -77,6 +77,28 @@ Mat3 RightJacobianSO3(const Vec3& phi) {
   return Mat3::Identity() - a * K + b * K * K;
 }
 
+void ExpAndRightJacobianSO3(const Vec3& phi, Mat3* R, Mat3* Jr) {
+  const double theta2 = phi.squaredNorm();
+  const Mat3 K = Skew(phi);
+  const Mat3 K2 = K * K;
+  if (theta2 < 1e-10) {
+    // The series of both (ExpSO3's below 1e-16, RightJacobianSO3's below 1e-10).
+    if (theta2 < 1e-16) {
+      *R = Mat3::Identity() + (1.0 - theta2 / 6.0) * K + (0.5 - theta2 / 24.0) * K2;
+    } else {
+      *R = ExpSO3(phi);
+    }
+    *Jr = Mat3::Identity() - 0.5 * K + K2 / 6.0;
+    return;
+  }
+  const double theta = std::sqrt(theta2);
+  const double s_half = std::sin(0.5 * theta), c_half = std::cos(0.5 * theta);
+  const double sin_theta = 2.0 * s_half * c_half;
+  const double one_minus_cos = 2.0 * s_half * s_half / theta2;  // (1 - cos theta) / theta^2
+  *R = Mat3::Identity() + (sin_theta / theta) * K + one_minus_cos * K2;
+  *Jr = Mat3::Identity() - one_minus_cos * K + ((theta - sin_theta) / (theta2 * theta)) * K2;
+}
+
 Mat3 RightJacobianInverseSO3(const Vec3& phi) {
   const double theta2 = phi.squaredNorm();
   const Mat3 K = Skew(phi);

@@ -229,7 +229,9 @@ TEST(Smoother, StreamedImuGivesTheSameSolutionAsTheSeries) {
     const SmootherResult streamed = Smooth(in, opt);
     EXPECT_TRUE(streamed.dense.empty());
     EXPECT_EQ(streamed.repropagated_intervals, held.repropagated_intervals);
-    if (large_bias) EXPECT_GT(streamed.repropagated_intervals, 0);
+    if (large_bias) {
+      EXPECT_GT(streamed.repropagated_intervals, 0);
+    }
     // One pass to integrate, one for the output, one per round that moved an interval.
     EXPECT_EQ(source.passes, 2 + (streamed.solves - 1));
     EXPECT_EQ(streamed.iterations, held.iterations);

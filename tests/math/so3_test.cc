@@ -213,6 +213,23 @@ TEST(So3, JacobiansOnTheSmallAngleBranchBoundaryAreContinuous) {
   }
 }
 
+// The shared-trigonometry pair equals the two functions, on every branch and across their
+// switches, for angles from 1e-9 rad to pi.
+TEST(So3, ExpAndRightJacobianTogetherEqualTheSeparateFunctions) {
+  std::vector<Vec3> phis = RandomRotationVectors(23, 400);
+  std::mt19937 rng(29);
+  for (double angle : {1e-9, 0.99e-8, 1.01e-8, 3e-6, 0.99e-5, 1.01e-5, 1e-3, 0.1, 3.1}) {
+    for (int i = 0; i < 20; ++i) phis.push_back(angle * RandomUnit(rng));
+  }
+  for (const Vec3& phi : phis) {
+    Mat3 R, Jr;
+    ExpAndRightJacobianSO3(phi, &R, &Jr);
+    EXPECT_LT((R - ExpSO3(phi)).cwiseAbs().maxCoeff(), 2e-15) << phi.transpose();
+    EXPECT_LT((Jr - RightJacobianSO3(phi)).cwiseAbs().maxCoeff(), 2e-15 + 1e-12 * phi.norm())
+        << phi.transpose();
+  }
+}
+
 TEST(So3, DcmFromEulerIsZyxProduct) {
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> a(-kPi, kPi), p(-kPi / 2, kPi / 2);

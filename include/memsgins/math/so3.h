@@ -37,6 +37,9 @@ Mat3 RightJacobianSO3(const Vec3& phi);
 Mat3 RightJacobianInverseSO3(const Vec3& phi);
 Mat3 LeftJacobianSO3(const Vec3& phi);
 Mat3 LeftJacobianInverseSO3(const Vec3& phi);
+// ExpSO3(phi) and RightJacobianSO3(phi) together, sharing one sine and cosine (the
+// preintegration's per-sample pair); equal to the two calls to rounding.
+void ExpAndRightJacobianSO3(const Vec3& phi, Mat3* R, Mat3* Jr);
 
 // ZYX Euler angles [roll, pitch, yaw] (rad) <-> rotation R_nb. EulerFrom* returns
 // roll, yaw in (-pi, pi] and pitch in [-pi/2, pi/2].
