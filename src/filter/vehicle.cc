@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "memsgins/ins/vehicle_frame.h"
+
 namespace memsgins::filter {
 
 using math::Skew;
@@ -12,8 +14,7 @@ ConstraintVelocity VehicleFrameVelocity(const Mat3& R_nb, const Vec3& v_n, const
   ConstraintVelocity c;
   const Mat3 R_bn = R_nb.transpose();
   const Mat3 R_vb = math::DcmFromEuler(mounting_rpy);
-  const Vec3 u = R_bn * v_n + omega_eb_b.cross(lever_arm_b);
-  c.v_v = R_vb * u;
+  c.v_v = ins::ConstraintPointVelocityVehicle(R_nb, v_n, omega_eb_b, lever_arm_b, mounting_rpy);
   const Mat3 l_skew = Skew(lever_arm_b);
   c.J_att = R_vb * (R_bn * Skew(v_n) + l_skew * R_bn * Skew(omega_ie_n));
   c.J_vel = R_vb * R_bn;

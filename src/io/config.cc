@@ -273,6 +273,8 @@ Section& ReadVehicleSection(Document& doc, Section& root, ProcessingConfig* c) {
   sd.min_still_s = det.Number("min_still_s", NonNegative()).value_or(dd.min_still_s);
   sd.max_speed_mps =
       det.Number("max_speed_mps", WithInfinity(Positive())).value_or(dd.max_speed_mps);
+  sd.max_still_odometer_mps = det.Number("max_still_odometer_mps", NonNegative())
+                                  .value_or(dd.max_still_odometer_mps);
   return odo;
 }
 
@@ -1082,7 +1084,8 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   fmt::format_to(out, "    vibration_gyro_deg_per_s: {}\n", Num(deg(sd.vibration_gyro_rad_per_s)));
   fmt::format_to(out, "    vibration_min_hz: {}\n", Num(sd.vibration_min_hz));
   fmt::format_to(out, "    min_still_s: {}\n", Num(sd.min_still_s));
-  fmt::format_to(out, "    max_speed_mps: {}\n\n", Num(sd.max_speed_mps));
+  fmt::format_to(out, "    max_speed_mps: {}\n", Num(sd.max_speed_mps));
+  fmt::format_to(out, "    max_still_odometer_mps: {}\n\n", Num(sd.max_still_odometer_mps));
 
   fmt::format_to(out, "alignment:\n");
   fmt::format_to(out, "  min_gnss_speed_mps: {}\n", Num(c.alignment.min_gnss_speed_mps));

@@ -574,6 +574,7 @@ std::vector<ins::StillInterval> DetectStillIntervals(const JobData& data) {
   o.vibration_min_hz = sd.vibration_min_hz;
   o.min_still_s = sd.min_still_s;
   o.max_speed_mps = sd.max_speed_mps;
+  o.max_still_odometer_mps = sd.max_still_odometer_mps;
   o.llh = data.initial.llh;
   o.use_odometer = c.vehicle.odometer.use;
   imu::ImuNoise noise = c.noise;

@@ -17,6 +17,7 @@
 #include "memsgins/imu/presets.h"
 #include "memsgins/imu/random.h"
 #include "memsgins/imu/units.h"
+#include "memsgins/ins/vehicle_frame.h"
 #include "memsgins/io/gnss_file.h"
 #include "memsgins/io/imu_file.h"
 #include "memsgins/io/nav_file.h"
@@ -34,6 +35,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint64_t kImuStream = 1;
 constexpr std::uint64_t kGnssStream = 2;
 constexpr std::uint64_t kInitialStream = 3;
+constexpr std::uint64_t kOdometerStream = 4;
 
 long LineOf(const YAML::Node& n) { return n.IsDefined() ? n.Mark().line + 1 : 0; }
 
@@ -643,6 +645,16 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   }
   g.Finish();
 
+  // Odometer (wheel speed).
+  Map od = top.Child("odometer");
+  OdometerSimSettings& odo = sc.odometer;
+  odo.enabled = od.Bool("enabled").value_or(od.Present());
+  odo.std_mps = od.NumberOr("std_mps", odo.std_mps, 0.0, 10.0, true);
+  odo.scale = imu::PpmToUnit(od.NumberOr("scale_ppm", 0.0, -2e5, 2e5));
+  odo.scale_std = imu::PpmToUnit(od.NumberOr("scale_std_ppm", 1e4, 0.0, 2e5));
+  odo.lever_arm_b_m = od.Vector("lever_arm_m", false, -10.0, 10.0).value_or(Vec3::Zero());
+  od.Finish();
+
   // Outages.
   Map out = top.Child("outages");
   if (out.Has("windows_s")) {
@@ -706,6 +718,32 @@ Scenario LoadScenario(const std::string& path) {
   return ParseScenario(ss.str(), path);
 }
 
+namespace {
+
+// The wheel speed at every IMU record (OdometerSimSettings): the true forward speed of the
+// constraint point into ideal->odometer_mps, the measured one into raw->odometer_mps. One
+// noise draw per record, moving or not, so the stop pattern does not shift the noise.
+void SimulateOdometer(const ReferenceTrajectory& traj, const Scenario& sc, std::uint64_t seed,
+                      imu::ImuSeries* ideal, imu::ImuSeries* raw) {
+  const OdometerSimSettings& o = sc.odometer;
+  imu::GaussianRng rng(imu::MixSeed(seed, kOdometerStream));
+  for (size_t k = 0; k < ideal->size(); ++k) {
+    const double noise_mps = o.std_mps * rng.Normal();
+    const TrueState s = traj.At(static_cast<double>(k) / sc.imu_rate_hz);
+    const Mat3 R_bn = s.R_nb.transpose();
+    const Vec3 omega_eb_b =
+        s.omega_nb_b + R_bn * earth::TransportRateNed(s.llh.x(), s.llh.z(), s.v_n);
+    const Vec3 v_v = ins::ConstraintPointVelocityVehicle(s.R_nb, s.v_n, omega_eb_b,
+                                                         o.lever_arm_b_m,
+                                                         sc.motion.imu_mounting_rpy_rad);
+    const bool moving = v_v.norm() > OdometerSimSettings::kStillSpeedMps;
+    (*ideal)[k].odometer_mps = moving ? v_v.x() : 0.0;
+    (*raw)[k].odometer_mps = moving ? v_v.x() / (1.0 + o.scale) + noise_mps : 0.0;
+  }
+}
+
+}  // namespace
+
 SimulationData Simulate(const Scenario& sc, std::optional<std::uint64_t> seed_override) {
   SimulationData d;
   d.seed = seed_override.value_or(sc.seed);
@@ -733,6 +771,8 @@ SimulationData Simulate(const Scenario& sc, std::optional<std::uint64_t> seed_ov
       d.true_errors.push_back(r);
     }
   }
+
+  if (sc.odometer.enabled) SimulateOdometer(traj, sc, d.seed, &d.ideal_imu, &d.raw_imu);
 
   d.outages =
       OutageWindows(sc.outage_windows, sc.periodic_outages ? &*sc.periodic_outages : nullptr,
@@ -771,7 +811,7 @@ io::ProcessingConfig MakeProcessingConfig(const Scenario& sc, const SimulationDa
   c.paths.truth_nav = (dir / "truth.nav").string();
   c.paths.truth_imu_errors = (dir / "truth_imu_errors.txt").string();
   c.paths.output_dir = (dir / "output").string();
-  c.imu_columns = 7;
+  c.imu_columns = sc.odometer.enabled ? 8 : 7;
   c.imu_rate_hz = sc.imu_rate_hz;
   c.start_time_s = d.truth.front().t_s;
   c.end_time_s = d.truth.back().t_s;
@@ -813,6 +853,12 @@ io::ProcessingConfig MakeProcessingConfig(const Scenario& sc, const SimulationDa
     }
   }
   c.lever_arm_b_m = sc.gnss.lever_arm_b_m;
+  if (sc.odometer.enabled) {
+    c.vehicle.odometer.use = true;
+    c.vehicle.odometer.std_mps = sc.odometer.std_mps;
+    c.vehicle.odometer.scale_std = sc.odometer.scale_std;
+    c.vehicle.lever_arm_b_m = sc.odometer.lever_arm_b_m;
+  }
   for (const TimeSpan& w : d.outages) {
     c.outages.windows.push_back(io::OutageWindow{sc.start_sow + w.start_s, sc.start_sow + w.end_s});
   }
@@ -852,8 +898,8 @@ SimulationSummary SimulateToFolder(const Scenario& sc, const std::string& out_di
     s.files.push_back((dir / name).string());
     return s.files.back();
   };
-  io::WriteImuFile(file("imu.txt"), d.raw_imu);
-  io::WriteImuFile(file("imu_ideal.txt"), d.ideal_imu);
+  io::WriteImuFile(file("imu.txt"), d.raw_imu, sc.odometer.enabled);
+  io::WriteImuFile(file("imu_ideal.txt"), d.ideal_imu, sc.odometer.enabled);
   if (sc.gnss_enabled) io::WriteGnssFile(file("gnss.txt"), d.gnss.fixes);
   io::WriteNavFile(file("truth.nav"), d.truth);
   io::WriteImuErrorFile(file("truth_imu_errors.txt"), d.true_errors);

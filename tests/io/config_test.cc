@@ -514,6 +514,7 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   d.vibration_min_hz = 1.0 + 30.0 * u(rng);
   d.min_still_s = u(rng);
   d.max_speed_mps = 0.01 + u(rng);
+  d.max_still_odometer_mps = u(rng);
   return c;
 }
 
@@ -629,6 +630,7 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     EXPECT_NEAR(db.min_still_s, da.min_still_s, 1e-15);
     EXPECT_NEAR(db.vibration_min_hz, da.vibration_min_hz, 1e-13);
     EXPECT_NEAR(db.max_speed_mps, da.max_speed_mps, 1e-15);
+    EXPECT_EQ(db.max_still_odometer_mps, da.max_still_odometer_mps);
   }
 }
 

@@ -71,7 +71,8 @@ const char* kFullVehicle =
     "    vibration_gyro_deg_per_s: 0.3\n"          // 40
     "    min_still_s: 1.5\n"                       // 41
     "    max_speed_mps: 0.5\n"                     // 42
-    "    vibration_min_hz: 15\n";                  // 43
+    "    vibration_min_hz: 15\n"                   // 43
+    "    max_still_odometer_mps: 0.12\n";          // 44
 
 TEST(VehicleConfig, SectionIsReadInSi) {
   TempDir dir;
@@ -104,6 +105,7 @@ TEST(VehicleConfig, SectionIsReadInSi) {
   EXPECT_DOUBLE_EQ(v.still_detector.min_still_s, 1.5);
   EXPECT_DOUBLE_EQ(v.still_detector.max_speed_mps, 0.5);
   EXPECT_DOUBLE_EQ(v.still_detector.vibration_min_hz, 15.0);
+  EXPECT_DOUBLE_EQ(v.still_detector.max_still_odometer_mps, 0.12);
   EXPECT_TRUE(v.Still());
   EXPECT_TRUE(v.Any());
 }
@@ -125,6 +127,8 @@ TEST(VehicleConfig, OffByDefault) {
   EXPECT_EQ(d.still_detector.window_s, det.window_s);
   EXPECT_EQ(d.still_detector.vibration_accel_mps2, det.vibration_accel_mps2);
   EXPECT_EQ(d.still_detector.max_speed_mps, det.max_speed_mps);
+  EXPECT_EQ(d.still_detector.max_still_odometer_mps, det.max_still_odometer_mps);
+  EXPECT_EQ(v.still_detector.max_still_odometer_mps, 0.05);
   // An empty section is the same.
   WriteText(dir.File("c.yaml"), Memsgins("vehicle:\n"));
   EXPECT_FALSE(LoadConfig(dir.File("c.yaml")).vehicle.Any());
@@ -157,6 +161,12 @@ TEST(VehicleConfig, ErrorsNameFileLineAndKey) {
        {":18: key 'vehicle.odometer.use': expected input.imu_columns 8 or 9"}},
       {"vehicle:\n  still_detector:\n    false_alarm_probability: 1\n",
        {":18: key 'vehicle.still_detector.false_alarm_probability'"}},
+      {"vehicle:\n  still_detector:\n    max_still_odometer_mps: -0.01\n",
+       {":18: key 'vehicle.still_detector.max_still_odometer_mps': expected a number >= 0"}},
+      {"vehicle:\n  still_detector:\n    max_still_odometer_mps: .inf\n",
+       {":18: key 'vehicle.still_detector.max_still_odometer_mps': expected a number >= 0"}},
+      {"vehicle:\n  still_detector:\n    max_still_odometer: 0.1\n",
+       {":18: unknown key 'max_still_odometer'; did you mean 'max_still_odometer_mps'?"}},
       // A vehicle key in the wrong place.
       {"smoother:\n  nhc: true\n", {":17: unknown key 'nhc'; it belongs in section 'vehicle'"}},
   };
@@ -216,6 +226,8 @@ TEST(VehicleConfig, SaveConfigWritesTheSectionBack) {
               a.vehicle.still_detector.vibration_gyro_rad_per_s, 1e-18);
   EXPECT_EQ(b.vehicle.odometer.interval_s, a.vehicle.odometer.interval_s);
   EXPECT_EQ(b.vehicle.still_detector.vibration_min_hz, 15.0);
+  EXPECT_THAT(text, HasSubstr("    max_still_odometer_mps: 0.12\n"));
+  EXPECT_EQ(b.vehicle.still_detector.max_still_odometer_mps, 0.12);
 }
 
 TEST(VehiclePreset, CarAndNoneOnEveryConfigurationKind) {

@@ -9,7 +9,7 @@
 // of the vehicle's forward axis). The constraint point (where the wheels hold the vehicle,
 // e.g. the middle of the rear axle) is at lever arm l_b from the IMU centre, body FRD.
 //
-// Its velocity relative to the Earth, in the vehicle frame:
+// Its velocity relative to the Earth, in the vehicle frame (ins/vehicle_frame.h):
 //   u = R_bn v_n + w x l_b,   v_v = R_vb(a) u,   w = omega_eb^b = omega_c - R_bn omega_ie^n,
 // omega_c the compensated gyro rate (the mean over the last IMU record). With the error state
 // of error_state.h (R_nb = Exp(phi) R_nb_est, v = v_est + dv, bg = bg_est + dbg,

@@ -170,6 +170,9 @@ struct StillDetectorSettings {
   // Velocity veto: a record where the first-pass (GNSS-aided) solution moves faster than
   // this, beyond 3 of its std, is not still.
   double max_speed_mps = ins::StillDetectorOptions{}.max_speed_mps;
+  // Odometer veto (with odometer.use): a record whose wheel speed exceeds this in magnitude
+  // is not still.
+  double max_still_odometer_mps = ins::StillDetectorOptions{}.max_still_odometer_mps;
 };
 
 // Land-vehicle constraints (filter/vehicle.h, graph/smoother.h), all off by default. The

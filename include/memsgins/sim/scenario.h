@@ -4,8 +4,8 @@
 // whose initial state is the truth perturbed by realistic initial errors.
 //
 // One seed drives every random draw, through independent streams (imu::MixSeed): the
-// sensor errors (stream 1), the GNSS errors (stream 2) and the initial-state errors
-// (stream 3), so a seed reproduces a data set bit for bit and changing, say, the GNSS noise
+// sensor errors (stream 1), the GNSS errors (stream 2), the initial-state errors (stream 3)
+// and the odometer noise (stream 4), so a seed reproduces a data set bit for bit and changing, say, the GNSS noise
 // leaves the IMU data unchanged.
 #pragma once
 
@@ -24,6 +24,24 @@
 #include "memsgins/sim/trajectory.h"
 
 namespace memsgins::sim {
+
+// A wheel-speed sensor (odometer), written as the 8th column of imu.txt. At IMU record k
+// (time t_k) it reads the forward speed of the constraint point (the middle of the rear axle)
+// in the vehicle frame, v_k = v_v,x of ins/vehicle_frame.h (the truth's R_nb, v_n and
+// omega_eb^b = omega_nb^b + R_bn omega_en^n there, the scenario's IMU mounting and this lever
+// arm), with the estimators' scale-factor convention (filter/vehicle.h: v = (1 + s) m):
+//   m_k = v_k / (1 + scale) + n_k,   n_k ~ N(0, std_mps^2) white,
+// and exactly 0 while the constraint point stands still (|v_v| <= kStillSpeedMps: a wheel
+// that does not turn gives no pulses, so no noise either). imu_ideal.txt carries v_k (0 when
+// still) in the same column.
+struct OdometerSimSettings {
+  static constexpr double kStillSpeedMps = 1e-3;
+  bool enabled = false;
+  double std_mps = 0.02;
+  double scale = 0.0;        // s, dimensionless (0.01: the wheel reads 1/1.01 of the speed)
+  double scale_std = 0.01;   // prior std of s written into config.yaml (0: s held at 0)
+  Vec3 lever_arm_b_m = Vec3::Zero();  // IMU centre -> constraint point, body FRD [m]
+};
 
 // 1-sigma of the initial-state errors drawn for the processing configuration.
 struct InitialErrorSettings {
@@ -50,6 +68,8 @@ struct Scenario {
   std::vector<TimeSpan> outage_windows;             // explicit, seconds from the start
   std::optional<PeriodicOutages> periodic_outages;  // seconds from the start
 
+  OdometerSimSettings odometer;
+
   InitialErrorSettings initial_errors;
   double imu_errors_rate_hz = 1.0;  // rate of truth_imu_errors.txt records
   // Calibration values written into config.yaml (the deterministic part the pipeline
@@ -72,8 +92,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path);
 struct SimulationData {
   std::uint64_t seed = 0;
   ins::Trajectory truth;                        // at every IMU epoch, GPS time
-  imu::ImuSeries ideal_imu;                     // exact increments
-  imu::ImuSeries raw_imu;                       // through the error model
+  imu::ImuSeries ideal_imu;                     // exact increments (odometer_mps: true speed)
+  imu::ImuSeries raw_imu;                       // through the error model (odometer measured)
   std::vector<io::ImuErrorRecord> true_errors;  // at imu_errors_rate_hz (and the last epoch)
   SimulatedGnss gnss;
   std::vector<TimeSpan> outages;   // merged windows, seconds from the start
@@ -89,7 +109,9 @@ SimulationData Simulate(const Scenario& scenario, std::optional<std::uint64_t> s
 // The processing configuration for a simulated data set written into out_dir (paths to
 // imu.txt, gnss.txt, truth.nav, truth_imu_errors.txt and out_dir/output; initial state and
 // std; noise from imu::NoiseFromModel; lever arm; outage windows in GPS seconds; the true
-// deterministic errors as calibration when scenario.write_calibration).
+// deterministic errors as calibration when scenario.write_calibration; with the odometer:
+// imu_columns 8, vehicle.odometer in use with its std and scale prior, and its lever arm as
+// vehicle.lever_arm_b_m).
 io::ProcessingConfig MakeProcessingConfig(const Scenario& scenario, const SimulationData& data,
                                           const std::string& out_dir);
 
