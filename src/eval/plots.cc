@@ -80,7 +80,7 @@ PlotResult Render(const std::string& png, const Scratch& scratch, const std::str
       << " font 'DejaVu Sans,11' noenhanced\n";
     f << "set output " << Quote(tmp_png) << "\n";
     f << "set grid lc rgb '#cccccc'\nset key outside right top\n";
-    f << "set lmargin 12\nset rmargin 16\n";  // panels of a multiplot share their x axis
+    f << "set lmargin 12\nset rmargin 20\n";  // panels of a multiplot share their x axis
     f << script;
     f << "unset output\n";
   }
