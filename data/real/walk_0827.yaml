@@ -62,6 +62,9 @@ output:
 alignment:
   min_gnss_speed_mps: 0.8
   min_still_s: 2
+  # A hand-held phone points where it is held, not where it walks: 28 deg RMS off the GNSS
+  # track on this recording (session 2). The GNSS-course heading gets that much std.
+  course_model_std_deg: 20
 
 imu_noise:
   # The recording's tools quote gyro 0.0038 deg/s/sqrt(Hz) = 0.228 deg/sqrt(h) and

@@ -458,6 +458,9 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
       align.Number("min_gnss_speed_mps", Positive()).value_or(c->alignment.min_gnss_speed_mps);
   c->alignment.min_still_s =
       align.Number("min_still_s", Positive()).value_or(c->alignment.min_still_s);
+  if (const auto d = align.Number("course_model_std_deg", Between(0.0, 180.0))) {
+    c->alignment.course_model_std_rad = *d * math::kDegToRad;
+  }
 
   // The vehicle section, and the odometer section of configurations written before it
   // moved into vehicle.odometer.
@@ -1090,6 +1093,8 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   fmt::format_to(out, "alignment:\n");
   fmt::format_to(out, "  min_gnss_speed_mps: {}\n", Num(c.alignment.min_gnss_speed_mps));
   fmt::format_to(out, "  min_still_s: {}\n", Num(c.alignment.min_still_s));
+  fmt::format_to(out, "  course_model_std_deg: {}\n",
+                 Num(c.alignment.course_model_std_rad * math::kRadToDeg));
 
   WriteFileAtomically(path, std::string_view(b.data(), b.size()));
 }

@@ -180,6 +180,7 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
     ins::AlignmentOptions opt;
     opt.min_speed_mps = config.alignment.min_gnss_speed_mps;
     opt.min_still_s = config.alignment.min_still_s;
+    opt.course_model_std_rad = config.alignment.course_model_std_rad;
     // Uncompensated turn-on biases are larger than the in-run std of the noise block: let the
     // gyrocompass decision see the configured initial bias std when it is larger.
     opt.gyro_bias_std_rad_per_s =

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+
 #include "cli/cli_fixture.h"
 #include "memsgins/io/nav_file.h"
 #include "memsgins/io/rtklib_pos.h"
@@ -99,13 +101,15 @@ TEST_F(WalkTest, CompareAlignsBridgesTheOutageAndWeightsFloatEpochs) {
   const Residuals rts = ResidualsOf(io::ReadNavFile((out / "rts.nav").string()), fixes);
   const Residuals fg = ResidualsOf(io::ReadNavFile((out / "fg.nav").string()), fixes);
   ASSERT_EQ(fg.outage_fixes, 60);  // 4 Hz inside (408700, 408715)
-  // Bridged: the smoothers stay within decimetres of the withheld fixes (measured 0.22 and
-  // 0.29 m at worst), the forward KF drifts by metres (2.4 m at the end of the outage).
+  std::printf("outage max: kf %.3f rts %.3f fg %.3f m; fg fixed / float RMS %.3f / %.3f m\n",
+              kf.outage_max, rts.outage_max, fg.outage_max, fg.fixed_rms, fg.float_rms);
+  // Bridged: the smoothers stay within decimetres of the withheld fixes (measured 0.23 m at
+  // worst for both), the forward KF drifts by metres (1.85 m at the end of the outage).
   EXPECT_LT(fg.outage_max, 0.4);
   EXPECT_LT(rts.outage_max, 0.5);
   EXPECT_GT(kf.outage_max, 3.0 * fg.outage_max);
   // Fixed epochs (std floor 3 cm) are followed closely, float ones (floor 30 cm) loosely:
-  // measured 3.4 and 9.4 cm RMS for the smoother. The 5 cm IMU-antenna offset, unknown and
+  // measured 3.2 and 9.9 cm RMS for the smoother. The 5 cm IMU-antenna offset, unknown and
   // left at 0, is part of both.
   EXPECT_LT(fg.fixed_rms, 0.08);
   EXPECT_GT(fg.float_rms, 1.5 * fg.fixed_rms);

@@ -736,6 +736,8 @@ TEST(MemsginsConfigTest, BadValuesNameKeyLineAndExpectation) {
        ":16: key 'smoother.enabled': expected a boolean (true or false), got 'maybe'"},
       {MinimalMemsgins("", "gnss:\n  outages: [[10, 5]]\n"),
        ":16: key 'gnss.outages': expected end_s > start_s in item 1, got [10, 5]"},
+      {MinimalMemsgins("", "alignment:\n  course_model_std_deg: -1\n"),
+       ":16: key 'alignment.course_model_std_deg': expected a number in [0, 180], got '-1'"},
       {MinimalMemsgins("", "gnss:\n  threshold_m: 0\n"),
        ":16: key 'gnss.threshold_m': expected a number > 0, got '0'"},
       {MinimalMemsgins("", "time:\n  start_s: 10\n  end_s: 5\n"),

@@ -74,7 +74,8 @@ TEST(InputConfigTest, NewKeysAreReadAndRoundTrip) {
   WriteText(dir.File("imu.csv"), "");
   WriteText(dir.File("sol.pos"), "");
   WriteText(dir.File("run.yaml"),
-            Config(kWalkInput, "alignment:\n  min_gnss_speed_mps: 0.8\n  min_still_s: 2\n"));
+            Config(kWalkInput, "alignment:\n  min_gnss_speed_mps: 0.8\n  min_still_s: 2\n"
+                               "  course_model_std_deg: 20\n"));
   const ProcessingConfig c = LoadConfig(dir.File("run.yaml"));
   ASSERT_TRUE(c.imu_format.has_value());
   const ImuColumnFormat& f = *c.imu_format;
@@ -98,6 +99,7 @@ TEST(InputConfigTest, NewKeysAreReadAndRoundTrip) {
   EXPECT_FALSE(c.output.kml_outages);
   EXPECT_EQ(c.alignment.min_gnss_speed_mps, 0.8);
   EXPECT_EQ(c.alignment.min_still_s, 2.0);
+  EXPECT_NEAR(c.alignment.course_model_std_rad, 20.0 * math::kDegToRad, 1e-15);
   // SaveConfig writes them; LoadConfig reads the same values back.
   SaveConfig(c, dir.File("saved.yaml"));
   const ProcessingConfig b = LoadConfig(dir.File("saved.yaml"));
@@ -114,6 +116,7 @@ TEST(InputConfigTest, NewKeysAreReadAndRoundTrip) {
   EXPECT_EQ(b.output.formats, c.output.formats);
   EXPECT_EQ(b.output.kml_max_points, c.output.kml_max_points);
   EXPECT_EQ(b.alignment.min_gnss_speed_mps, 0.8);
+  EXPECT_NEAR(b.alignment.course_model_std_rad, c.alignment.course_model_std_rad, 1e-15);
   EXPECT_EQ(b.paths.imu, c.paths.imu);
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "memsgins/imu/error_model.h"
+#include "memsgins/ins/alignment.h"
 #include "memsgins/ins/still_detector.h"
 #include "memsgins/io/imu_csv.h"
 #include "memsgins/math/so3.h"
@@ -148,6 +149,9 @@ struct SmootherSettings {
 struct AlignmentSettings {
   double min_gnss_speed_mps = 2.0;  // GNSS course: consecutive fixes faster than this
   double min_still_s = 5.0;         // shorter still starts are not used for levelling
+  // How far the heading may differ from the GNSS course beyond the track's own noise
+  // (sideslip, IMU mounting yaw; a hand-held device points tens of degrees off its path) [rad].
+  double course_model_std_rad = ins::AlignmentOptions{}.course_model_std_rad;
 };
 
 // Wheel speed from the IMU file's odometer column(s) (imu_columns 8 or 9).
