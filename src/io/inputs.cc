@@ -178,13 +178,7 @@ InputData ReadInputs(const ProcessingConfig& c, const InputOptions& options) {
       }
     }
   }
-  if (!d.imu_streamed) {
-    d.imu_span.count = d.imu.size();
-    if (!d.imu.empty()) {
-      d.imu_span.first_t_s = d.imu.front().t_s;
-      d.imu_span.last_t_s = d.imu.back().t_s;
-    }
-  }
+  if (!d.imu_streamed) d.imu_span = imu::ImuSeriesSource(d.imu).Span();
   if (d.imu_span.count < 2 || d.imu.size() < 2) {
     throw InputError(imu_source, 0, "expected at least two IMU records in the time window");
   }
