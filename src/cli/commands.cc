@@ -13,6 +13,7 @@
 #include "memsgins/pipeline/commands.h"
 #include "memsgins/pipeline/log.h"
 #include "memsgins/pipeline/montecarlo.h"
+#include "memsgins/pipeline/tune.h"
 #include "memsgins/sim/scenario.h"
 
 namespace memsgins::cli {
@@ -76,6 +77,18 @@ void AddCompare(CLI::App& app) {
   Runners()["compare"] = [args] { return pipeline::RunCompareCommand(*args); };
 }
 
+void AddTune(CLI::App& app) {
+  auto args = std::make_shared<pipeline::TuneArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "tune", "Learn the IMU noise (ARW, VRW, in-run biases) and the GNSS std factors from the "
+              "mission by maximum likelihood; writes config_tuned.yaml");
+  sub->add_option("config", args->config_path, "configuration file (YAML)")->required();
+  sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
+  sub->add_option("--holdout", args->holdout,
+                  "GNSS windows withheld from the estimation: 't0:len,...' or 'auto'");
+  Runners()["tune"] = [args] { return pipeline::RunTuneCommand(*args); };
+}
+
 struct SimulateArgs {
   std::string scenario;
   std::string out_dir;
@@ -134,6 +147,7 @@ void RegisterCommands(CLI::App& app) {
   AddFilter(app);
   AddSmooth(app);
   AddCompare(app);
+  AddTune(app);
   AddMonteCarlo(app);
 }
 

@@ -136,6 +136,17 @@ class ForwardFilter {
         noise_(ProcessNoiseFromImuNoise(noise)),
         acc_(noise_, options.discretization, options.strapdown) {
     Initialise(init, noise);
+    if (options.trace != nullptr) {
+      const VehicleOptions& v = options.vehicle;
+      if (v.zero_velocity || v.zero_angular_rate || v.non_holonomic || v.odometer) {
+        throw Error("KF: the innovation trace holds GNSS updates only; switch the land-vehicle "
+                    "updates off");
+      }
+      *options.trace = InnovationTrace();
+      for (StateMat<N>& q : trace_q_) q.setZero();
+      options.trace->state_size = N;
+      options.trace->p0 = P_;
+    }
   }
 
   KfResult Run();
@@ -215,7 +226,60 @@ class ForwardFilter {
   Vec3 zaru_dtheta_ = Vec3::Zero();
   double zaru_span_s_ = 0.0;
   double nis_vehicle_[4] = {0.0, 0.0, 0.0, 0.0};  // ZUPT, ZARU, NHC, odometer
+
+  // The innovation trace (KfOptions::trace): transition and process noise per source since
+  // the last GNSS epoch.
+  void TraceStep(const StateMat<N>& phi, const StateMat<N>& qi);
+  void TraceEpochAt(const ins::GnssSample& g, const Eigen::Matrix<double, 3, N>& H, const Vec3& y,
+                    const Vec3& sd);
+  StateMat<N> trace_phi_ = StateMat<N>::Identity();
+  std::array<StateMat<N>, kNumNoiseSources> trace_q_{};
 };
+
+template <int N>
+void ForwardFilter<N>::TraceStep(const StateMat<N>& phi, const StateMat<N>& qi) {
+  trace_phi_ = (phi * trace_phi_).eval();
+  // The blocks of Qi per source (CovarianceAccumulator::Close), each propagated alone.
+  for (int g = 0; g < kNumNoiseSources; ++g) {
+    int first = 0, count = 3;
+    bool dense = false;
+    switch (g) {
+      case kSourceGyroWhite: first = kAtt; dense = true; break;
+      case kSourceAccelWhite: first = kVel; dense = true; break;
+      case kSourceGyroBias: first = kGyroBias; break;
+      case kSourceAccelBias: first = kAccelBias; break;
+      case kSourceGyroScale: first = kGyroScale; count = N >= kScaleStates ? 3 : 0; break;
+      case kSourceAccelScale: first = kAccelScale; count = N >= kScaleStates ? 3 : 0; break;
+    }
+    StateMat<N> q = StateMat<N>::Zero();
+    for (int r = first; r < first + count; ++r) {
+      for (int c = first; c < first + count; ++c) {
+        if (dense || r == c) q(r, c) = qi(r, c);
+      }
+    }
+    PropagateCovariance<N>(phi, q, &trace_q_[static_cast<size_t>(g)]);
+  }
+}
+
+template <int N>
+void ForwardFilter<N>::TraceEpochAt(const ins::GnssSample& g, const Eigen::Matrix<double, 3, N>& H,
+                                    const Vec3& y, const Vec3& sd) {
+  TraceEpoch e;
+  e.t_s = g.t_s;
+  e.quality = g.quality;
+  e.phi = trace_phi_;
+  for (int s = 0; s < kNumNoiseSources; ++s) {
+    const StateMat<N>& q = trace_q_[static_cast<size_t>(s)];
+    if (!q.isZero(0.0)) e.q[static_cast<size_t>(s)] = q;
+  }
+  e.h = H;
+  e.y = y;
+  e.std_ned_m = sd;
+  e.feedback = Eigen::VectorXd::Zero(N);
+  opt_.trace->epochs.push_back(std::move(e));
+  trace_phi_.setIdentity();
+  for (StateMat<N>& q : trace_q_) q.setZero();
+}
 
 template <int N>
 void ForwardFilter<N>::Initialise(const KfInit& init, const imu::ImuNoise& noise) {
@@ -398,6 +462,7 @@ void ForwardFilter<N>::CloseStep() {
   StateMat<N> phi, qi;
   acc_.Close(nav_, &phi, &qi);
   PropagateCovariance<N>(phi, qi, &P_);
+  if (opt_.trace != nullptr) TraceStep(phi, qi);
   // Conditional mean of a Gauss-Markov sensor error decays with it: the sensor-error rows of
   // Phi are diagonal.
   for (int a = 0; a < 3; ++a) {
@@ -485,6 +550,7 @@ void ForwardFilter<N>::ProcessGnss(size_t index) {
     gs.epochs.push_back(stat);
     return;
   }
+  if (opt_.trace != nullptr) TraceEpochAt(g, H, y, sd);
   stat.nis = inno.nis;
   if (inno.nis > gate_nis_) {
     if (opt_.max_consecutive_rejections <= 0 ||
@@ -504,8 +570,16 @@ void ForwardFilter<N>::ProcessGnss(size_t index) {
   ++gs.used;
   nis_sum_ += inno.nis;
   gs.epochs.push_back(stat);
+  if (opt_.trace != nullptr) {
+    // log N(y; 0, S), S = H P- H^T + R (Innovation's nis = y^T S^-1 y).
+    const Mat3 S = H * P_ * H.transpose() + R;
+    opt_.trace->log_likelihood -=
+        0.5 * (inno.nis + std::log(S.determinant()) + 3.0 * std::log(2.0 * M_PI));
+    opt_.trace->epochs.back().used = true;
+  }
 
   ApplyUpdate<3>(H, y, R, &inno);
+  if (opt_.trace != nullptr) opt_.trace->epochs.back().feedback = inno.dx;
 }
 
 template <int N>
@@ -812,6 +886,27 @@ KfResult ForwardFilter<N>::Run() {
 }
 
 }  // namespace
+
+const char* NoiseSourceName(int source) {
+  switch (source) {
+    case kSourceGyroWhite: return "gyro white noise (ARW)";
+    case kSourceAccelWhite: return "accelerometer white noise (VRW)";
+    case kSourceGyroBias: return "gyro in-run bias";
+    case kSourceAccelBias: return "accelerometer in-run bias";
+    case kSourceGyroScale: return "gyro scale factor";
+    case kSourceAccelScale: return "accelerometer scale factor";
+    default: return "?";
+  }
+}
+
+size_t InnovationTrace::Bytes() const {
+  size_t b = sizeof(*this) + static_cast<size_t>(p0.size()) * sizeof(double);
+  for (const TraceEpoch& e : epochs) {
+    b += sizeof(e) + static_cast<size_t>(e.phi.size() + e.h.size() + e.feedback.size()) * sizeof(double);
+    for (const auto& q : e.q) b += static_cast<size_t>(q.size()) * sizeof(double);
+  }
+  return b;
+}
 
 SensorErrors SensorStdFromNoise(const imu::ImuNoise& noise) {
   SensorErrors s;

@@ -404,6 +404,12 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   c->lever_arm_b_m = gnss.Vector("lever_arm_frd_m").value_or(Vec3::Zero());
   c->gnss_threshold_m = gnss.Number("threshold_m", WithInfinity(Positive())).value_or(kInf);
   c->outages.windows = gnss.Windows("outages").value_or(std::vector<OutageWindow>{});
+  c->gnss_input.std_scale_ned = gnss.Vector("std_scale_ned", Positive()).value_or(Vec3::Ones());
+  Section& by_quality = doc.Child(gnss, "std_scale_by_quality");
+  for (int q = 0; q < 7; ++q) {
+    c->gnss_input.std_scale_by_quality[static_cast<size_t>(q)] =
+        by_quality.Vector(QualityClassName(q), Positive()).value_or(Vec3::Ones());
+  }
   Section& periodic = doc.Child(gnss, "periodic_outage");
   if (periodic.present()) {
     c->outages.periodic_start_s = periodic.Required("start_s", periodic.Number("start_s"));
@@ -745,6 +751,11 @@ std::string PathText(const std::string& p, const fs::path& folder) {
 
 }  // namespace
 
+const char* QualityClassName(int q) {
+  static const char* kNames[7] = {"unknown", "fixed", "float", "sbas", "dgps", "single", "ppp"};
+  return q >= 0 && q < 7 ? kNames[q] : "unknown";
+}
+
 const char* ToString(ConfigKind kind) {
   switch (kind) {
     case ConfigKind::kMemsgins:
@@ -1018,6 +1029,15 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   fmt::format_to(out, "gnss:\n");
   fmt::format_to(out, "  lever_arm_frd_m: {}\n", Seq(c.lever_arm_b_m));
   fmt::format_to(out, "  threshold_m: {}\n", Num(c.gnss_threshold_m));
+  fmt::format_to(out, "  std_scale_ned: {}\n", Seq(c.gnss_input.std_scale_ned));
+  {
+    std::string q;
+    for (int k = 0; k < 7; ++k) {
+      const Vec3& f = c.gnss_input.std_scale_by_quality[static_cast<size_t>(k)];
+      if (f != Vec3::Ones()) q += fmt::format("    {}: {}\n", QualityClassName(k), Seq(f));
+    }
+    if (!q.empty()) fmt::format_to(out, "  std_scale_by_quality:\n{}", q);
+  }
   fmt::format_to(out, "  outages: [");
   for (size_t i = 0; i < c.outages.windows.size(); ++i) {
     fmt::format_to(out, "{}[{}, {}]", i ? ", " : "", Num(c.outages.windows[i].start_s),

@@ -137,6 +137,11 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
   Log& log = Log::Get();
   d.imu = std::move(imu);
   d.gnss_all = std::move(gnss);
+  // The configured std factors (gnss.std_scale_ned, gnss.std_scale_by_quality), after the
+  // readers' floors: every estimator and the holdout scoring see the scaled std.
+  for (ins::GnssSample& g : d.gnss_all) {
+    g.std_ned_m = g.std_ned_m.cwiseProduct(config.gnss_input.StdScale(g.quality));
+  }
   d.truth = std::move(truth);
   if (d.imu.size() < 2) {
     throw InputError(config.paths.imu, 0, "expected at least two IMU records in the time window");
@@ -364,6 +369,14 @@ nlohmann::json ScoreToJson(const Score& sc) {
 void WriteJson(const std::string& path, const nlohmann::json& doc) {
   io::WriteFileAtomically(path, doc.dump(2) + "\n");
 }
+
+namespace {
+filter::KfOptions MakeKfOptions(const io::ProcessingConfig& c);
+filter::KfInit MakeKfInit(const JobData& d);
+}  // namespace
+
+filter::KfOptions KfOptionsFor(const JobData& data) { return MakeKfOptions(data.config); }
+filter::KfInit KfInitFor(const JobData& data) { return MakeKfInit(data); }
 
 namespace {
 

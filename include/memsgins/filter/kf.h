@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "memsgins/filter/error_state.h"
+#include "memsgins/filter/innovation_trace.h"
 #include "memsgins/filter/vehicle.h"
 #include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
@@ -98,6 +99,10 @@ struct KfOptions {
   // Land-vehicle updates (filter/vehicle.h), all off by default. With estimate_mounting or an
   // estimated odometer scale the filter runs the 27-state layout.
   VehicleOptions vehicle;
+  // When set, the run records its GNSS innovations, the transitions and the process noise per
+  // source between them (filter/innovation_trace.h; its memory grows with the GNSS epochs).
+  // Land-vehicle updates are not part of the trace: with any of them on, RunForwardKf throws.
+  InnovationTrace* trace = nullptr;
 };
 
 struct KfInit {

@@ -78,7 +78,20 @@ struct GnssInputSettings {
   std::vector<int> quality;           // RTKLIB Q values kept; empty = all
   std::array<double, 7> min_std_m{};  // RTKLIB: lower bound of the std per Q (index 1..6)
   double leap_seconds = 18.0;         // RTKLIB UTC/JST time columns: GPS - UTC
+  // Factors on the std of every fix per axis N, E, D (gnss.std_scale_ned), and on top of it per
+  // RTKLIB quality class (gnss.std_scale_by_quality; index = Q, 0 = unknown quality), applied
+  // after the floors of min_std_m: what `memsgins tune` estimates.
+  Vec3 std_scale_ned = Vec3::Ones();
+  std::array<Vec3, 7> std_scale_by_quality = {Vec3::Ones(), Vec3::Ones(), Vec3::Ones(),
+                                              Vec3::Ones(), Vec3::Ones(), Vec3::Ones(),
+                                              Vec3::Ones()};
+  // The factor for a fix of quality q (0 = unknown).
+  Vec3 StdScale(int q) const {
+    return std_scale_ned.cwiseProduct(std_scale_by_quality[q >= 0 && q < 7 ? q : 0]);
+  }
 };
+// The names of the quality classes in gnss.std_scale_by_quality (index = RTKLIB Q).
+const char* QualityClassName(int q);
 
 struct GnssInsSimSettings {
   int run = 0;                                // the run's sensor files (gyro-<run>.csv, ...)

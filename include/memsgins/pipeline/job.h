@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "memsgins/eval/metrics.h"
+#include "memsgins/filter/kf.h"
 #include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
 #include "memsgins/imu/imu_source.h"
@@ -126,6 +127,11 @@ struct Score {
 };
 std::optional<Score> ScoreSolution(const Solution& solution, const JobData& data);
 nlohmann::json ScoreToJson(const Score& score);
+
+// The forward KF's options and initial state for a job, as RunFilter uses them (the
+// land-vehicle options apart: RunFilter adds them with the job's still intervals).
+filter::KfOptions KfOptionsFor(const JobData& data);
+filter::KfInit KfInitFor(const JobData& data);
 
 // The forward KF (and its RTS pass when rts is set) on a job.
 struct FilterOutputs {
