@@ -42,6 +42,22 @@ void AddVehicleOption(CLI::App* sub, std::string* vehicle) {
       ->check(CLI::IsMember({"car", "none"}));
 }
 
+// --holdout WINDOWS for filter, smooth and compare (pipeline::ParseHoldout). Returns the
+// option, so the runner can tell an empty value from no flag.
+CLI::Option* AddHoldoutOption(CLI::App* sub, std::string* holdout) {
+  return sub->add_option(
+      "--holdout", *holdout,
+      "withhold the GNSS fixes of these windows from every estimator and score the estimators "
+      "against them: 't0:len,t0:len,...' (t0 in GPS seconds of week as the GNSS fixes carry "
+      "them, len in s) or 'auto' (30 s windows where the vehicle moves, spread over the "
+      "mission); gnss.outages windows are scored the same way");
+}
+
+// The flag given with an empty value is an error, not "no holdout".
+void CheckHoldoutGiven(const CLI::Option* option, const std::string& text) {
+  if (option->count() > 0 && text.empty()) pipeline::ParseHoldout(text);  // throws
+}
+
 void AddFilter(CLI::App& app) {
   auto args = std::make_shared<pipeline::FilterArgs>();
   CLI::App* sub = app.add_subcommand(
@@ -51,7 +67,11 @@ void AddFilter(CLI::App& app) {
   sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
   sub->add_flag("--rts", args->rts, "also run the RTS backward pass (writes rts.*)");
   AddVehicleOption(sub, &args->vehicle);
-  Runners()["filter"] = [args] { return pipeline::RunFilterCommand(*args); };
+  CLI::Option* holdout = AddHoldoutOption(sub, &args->holdout);
+  Runners()["filter"] = [args, holdout] {
+    CheckHoldoutGiven(holdout, args->holdout);
+    return pipeline::RunFilterCommand(*args);
+  };
 }
 
 void AddSmooth(CLI::App& app) {
@@ -62,7 +82,11 @@ void AddSmooth(CLI::App& app) {
   sub->add_option("config", args->config_path, "configuration file (YAML)")->required();
   sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
   AddVehicleOption(sub, &args->vehicle);
-  Runners()["smooth"] = [args] { return pipeline::RunSmoothCommand(*args); };
+  CLI::Option* holdout = AddHoldoutOption(sub, &args->holdout);
+  Runners()["smooth"] = [args, holdout] {
+    CheckHoldoutGiven(holdout, args->holdout);
+    return pipeline::RunSmoothCommand(*args);
+  };
 }
 
 void AddCompare(CLI::App& app) {
@@ -73,7 +97,11 @@ void AddCompare(CLI::App& app) {
   sub->add_option("config", args->config_path, "configuration file (YAML)")->required();
   sub->add_option("--out", args->out_dir, "output folder (overrides the configuration's)");
   AddVehicleOption(sub, &args->vehicle);
-  Runners()["compare"] = [args] { return pipeline::RunCompareCommand(*args); };
+  CLI::Option* holdout = AddHoldoutOption(sub, &args->holdout);
+  Runners()["compare"] = [args, holdout] {
+    CheckHoldoutGiven(holdout, args->holdout);
+    return pipeline::RunCompareCommand(*args);
+  };
 }
 
 struct SimulateArgs {

@@ -400,6 +400,58 @@ PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference
   return Render(png, sc, script);
 }
 
+PlotResult PlotHoldoutWindow(const std::string& png, const TimeWindow& window, size_t window_index,
+                             const std::vector<std::string>& names,
+                             const std::vector<const HoldoutScore*>& scores) {
+  Scratch sc(png);
+  const double t0 = window.start_s;
+  std::vector<size_t> rows;
+  for (size_t k = 0; k < scores.size() && k < names.size(); ++k) {
+    if (scores[k] == nullptr) continue;
+    std::ofstream f(sc.File(fmt::format("h{}.dat", k)));
+    size_t n = 0;
+    for (const HoldoutEpoch& e : scores[k]->detail) {
+      if (e.window != window_index) continue;
+      f << fmt::format("{:.3f} {:.5f} {:.5f} {:.5f} {:.5f}\n", e.t_s - t0, e.err_ned_m.x(),
+                       e.err_ned_m.y(), e.std_ned_m.x(), e.std_ned_m.y());
+      ++n;
+    }
+    if (n > 0) rows.push_back(k);
+  }
+  if (rows.empty()) return PlotResult{false, png, "no withheld fixes in the window"};
+  std::string script = fmt::format(
+      "set multiplot layout {},2 title {}\nset xrange [0:{:.3f}]\n"
+      "set xlabel 'time from the window start [s]'\nset key inside top left font ',9' opaque\n",
+      rows.size(),
+      Quote(fmt::format("Holdout window [{:.2f}, {:.2f}] s of week: error against the withheld "
+                        "fixes, +-1 / +-3 sigma of sqrt(std_est^2 + std_fix^2)",
+                        window.start_s, window.end_s)),
+      window.end_s - window.start_s);
+  script += "set lmargin 10\nset rmargin 3\n";
+  const char* axes[2] = {"north", "east"};
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const size_t k = rows[r];
+    const std::string d = Quote(sc.File(fmt::format("h{}.dat", k)));
+    const bool has_std = scores[k]->has_std;
+    for (int ax = 0; ax < 2; ++ax) {
+      const int ecol = 2 + ax, scol = 4 + ax;
+      script += fmt::format("set title {}\nset ylabel '{} error [m]'\nplot ",
+                            Quote(names[k] + ": " + axes[ax]), axes[ax]);
+      if (has_std) {
+        script += fmt::format(
+            "{} u 1:(-3*${}):(3*${}) w filledcurves fc rgb '#dfe6f2' fs solid 1.0 t '3 sigma', "
+            "{} u 1:(-${}):(${}) w filledcurves fc rgb '#a9bbdb' fs solid 1.0 t '1 sigma', ",
+            d, scol, scol, d, scol, scol);
+      }
+      script += fmt::format("{} u 1:{} w lp lw 1.5 pt 7 ps 0.5 lc rgb '{}' t {}\n", d, ecol,
+                            Colour(k), Quote(names[k]));
+    }
+  }
+  script += "unset multiplot\n";
+  const int height = static_cast<int>(std::clamp(320.0 * rows.size() + 80.0, 450.0, 1400.0));
+  return Render(png, sc, script, 1400, height);
+}
+
 PlotResult PlotAneesOverTime(const std::string& png, const std::vector<NamedSeries>& position,
                              const std::vector<NamedSeries>& attitude, double band_lo,
                              double band_hi, const std::vector<TimeWindow>& outages_from_start) {

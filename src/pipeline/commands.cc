@@ -35,19 +35,49 @@ io::ProcessingConfig LoadConfigFor(const std::string& config_path, const std::st
   return c;
 }
 
+HoldoutRequest HoldoutOf(const std::string& text) {
+  return text.empty() ? HoldoutRequest{} : ParseHoldout(text);
+}
+
+namespace {
+
+// The holdout columns of one row (empty without holdout windows).
+std::string HoldoutCells(const std::optional<eval::HoldoutScore>& h) {
+  if (!h) return fmt::format(" {:>9} {:>14} {:>6}", "-", "-", "-");
+  const std::string drift = h->epochs > 0 ? fmt::format("{:.3f}", h->rms_of_max_horizontal_m) : "-";
+  std::string ratio = "-", share = "-";
+  if (h->has_std && h->epochs > 0) {
+    ratio = fmt::format("{:.2f}/{:.2f}/{:.2f}", h->ratio_ned.x(), h->ratio_ned.y(),
+                        h->ratio_ned.z());
+    share = fmt::format("{:.0f}%", 100.0 * h->inside_95_share);
+  }
+  return fmt::format(" {:>9} {:>14} {:>6}", drift, ratio, share);
+}
+
+}  // namespace
+
 std::string FormatTable(const std::vector<const Solution*>& sols,
-                        const std::vector<std::optional<Score>>& scores) {
+                        const std::vector<std::optional<Score>>& scores,
+                        const std::vector<std::optional<eval::HoldoutScore>>& holdout) {
+  const bool with_holdout = std::any_of(holdout.begin(), holdout.end(),
+                                        [](const auto& h) { return h.has_value(); });
   std::string t;
   auto out = std::back_inserter(t);
-  fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8}\n", "", "pos RMS",
+  fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8}", "", "pos RMS",
                  "pos max", "vel RMS", "att RMS", "att max", "yaw RMS", "outage", "NEES pos", "time");
-  fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8}\n", "", "hor [m]",
+  if (with_holdout) fmt::format_to(out, " {:>9} {:>14} {:>6}", "holdout", "err/std", "in");
+  t += "\n";
+  fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8}", "", "hor [m]",
                  "hor [m]", "[m/s]", "r/p[deg]", "r/p[deg]", "[deg]", "drift[m]", "/att", "[s]");
+  if (with_holdout) fmt::format_to(out, " {:>9} {:>14} {:>6}", "drift[m]", "N/E/D", "95%");
+  t += "\n";
   for (size_t i = 0; i < sols.size(); ++i) {
     const Solution& s = *sols[i];
+    const std::string extra =
+        with_holdout ? HoldoutCells(i < holdout.size() ? holdout[i] : std::nullopt) : "";
     if (!scores[i]) {
-      fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8.2f}\n",
-                     s.name, "-", "-", "-", "-", "-", "-", "-", "-", s.seconds);
+      fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8.2f}{}\n",
+                     s.name, "-", "-", "-", "-", "-", "-", "-", "-", s.seconds, extra);
       continue;
     }
     const Score& sc = *scores[i];
@@ -57,13 +87,18 @@ std::string FormatTable(const std::vector<const Solution*>& sols,
         std::max(sc.stats.att_rad.max_abs.x(), sc.stats.att_rad.max_abs.y()) * math::kRadToDeg;
     fmt::format_to(out,
                    "{:<6} {:>9.3f} {:>9.3f} {:>8.3f} {:>8.4f} {:>8.4f} {:>8.4f} {:>8.3f} "
-                   "{:>5.2f}/{:<5.2f} {:>8.2f}\n",
+                   "{:>5.2f}/{:<5.2f} {:>8.2f}{}\n",
                    s.name, sc.stats.pos_m.horizontal_rms, sc.stats.pos_m.horizontal_max,
                    sc.stats.vel_mps.horizontal_rms, rp_rms, rp_max,
                    sc.stats.att_rad.rms.z() * math::kRadToDeg, sc.outage_rms_of_max_horizontal_m,
-                   sc.nees.mean_pos, sc.nees.mean_att, s.seconds);
+                   sc.nees.mean_pos, sc.nees.mean_att, s.seconds, extra);
   }
   t += "outage drift: RMS over GNSS outages of the maximum horizontal error inside each outage\n";
+  if (with_holdout) {
+    t += "holdout: against the withheld GNSS fixes (antenna). drift: RMS over the windows of the "
+         "maximum horizontal error;\n  err/std: RMS of error / sqrt(std_est^2 + std_fix^2) per "
+         "axis (1 is consistent); in 95%: epochs inside the 95 % ellipse\n";
+  }
   return t;
 }
 
@@ -123,7 +158,7 @@ int RunFilterCommand(const FilterArgs& args) {
   const auto t0 = std::chrono::steady_clock::now();
   StageTimes stages;
   const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
-  const JobData data = LoadJob(cfg);
+  const JobData data = LoadJob(cfg, false, HoldoutOf(args.holdout));
   stages.End("read");
   log.Info("memsgins filter: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} outages",
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
@@ -139,6 +174,7 @@ int RunFilterCommand(const FilterArgs& args) {
   if (f.rts) sols.push_back(&*f.rts);
   WriteVehicleOutputs(data, sols);
   std::vector<std::optional<Score>> scores;
+  std::vector<std::optional<eval::HoldoutScore>> holdout;
   nlohmann::json summary;
   summary["config"] = args.config_path;
   summary["config_kind"] = io::ToString(cfg.kind);
@@ -146,21 +182,24 @@ int RunFilterCommand(const FilterArgs& args) {
   summary["imu_records"] = data.imu.size();
   summary["gnss_used"] = data.gnss.size();
   summary["vehicle"] = VehicleJson(data);
+  if (!data.holdout.empty()) summary["holdout_windows"] = HoldoutWindowsJson(data);
   for (const Solution* s : sols) {
     scores.push_back(ScoreSolution(*s, data));
+    holdout.push_back(ScoreHoldoutOf(*s, data));
     nlohmann::json e = s->diagnostics;
     e["seconds"] = s->seconds;
     if (scores.back()) e["errors"] = ScoreToJson(*scores.back());
+    if (holdout.back()) e["holdout"] = HoldoutToJson(*holdout.back());
     summary["estimators"][s->name] = e;
   }
   stages.End("score");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["total_seconds"] = total;
   summary["stages"] = stages.Json();
-  if (!data.truth.empty() || cfg.vehicle.Any()) {
+  if (!data.truth.empty() || cfg.vehicle.Any() || !data.holdout.empty()) {
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
-  log.Info("{}", FormatTable(sols, scores));
+  log.Info("{}", FormatTable(sols, scores, holdout));
   const auto& g = f.kf.diagnostics["gnss"];
   log.Info("GNSS: {} used, {} rejected by the gate; outputs in {} ({:.2f} s in all)",
            g["used"].get<int>(), g["rejected"].get<int>(), dir, total);
@@ -199,7 +238,7 @@ int RunSmoothCommand(const SmoothArgs& args) {
   const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
   // An i2Nav IMU file is read as a stream (pipeline/job.h LoadJob): nothing at the IMU rate
   // stays in memory unless a truth file or an output format other than .nav needs it.
-  const JobData data = LoadJob(cfg, /*stream_imu=*/true);
+  const JobData data = LoadJob(cfg, /*stream_imu=*/true, HoldoutOf(args.holdout));
   stages.End("read");
   const imu::ImuSpan span = ImuSpanOf(data);
   log.Info("memsgins smooth: {} ({}), {} IMU records over {:.1f} s{}, {} GNSS fixes used",
@@ -223,9 +262,10 @@ int RunSmoothCommand(const SmoothArgs& args) {
   std::function<void(const ins::NavState&)> on_epoch;
   if (streamed) {
     if (nav_wanted) nav.emplace((std::filesystem::path(dir) / "fg.nav").string());
+    // Without a truth or another format, only the epochs the holdout scoring needs.
     on_epoch = [&](const ins::NavState& s) {
       if (nav) nav->Add(s);
-      if (keep) kept.push_back(s);
+      if (keep || NearHoldout(data, s.t_s)) kept.push_back(s);
     };
   }
   std::optional<Solution> fg_or_none;
@@ -251,6 +291,7 @@ int RunSmoothCommand(const SmoothArgs& args) {
   WriteVehicleOutputs(data, {&fg});
   stages.End("write");
   const std::optional<Score> sc = ScoreSolution(fg, data);
+  const std::optional<eval::HoldoutScore> ho = ScoreHoldoutOf(fg, data);
   stages.End("score");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {
@@ -262,13 +303,17 @@ int RunSmoothCommand(const SmoothArgs& args) {
     summary["imu_streamed"] = streamed;
     summary["vehicle"] = VehicleJson(data);
     summary["estimators"]["fg"] = EstimatorJson(fg, sc);
+    if (ho) {
+      summary["holdout_windows"] = HoldoutWindowsJson(data);
+      summary["estimators"]["fg"]["holdout"] = HoldoutToJson(*ho);
+    }
     summary["initial_guess"] = InitialGuessFor(cfg, f).name;
     summary["total_seconds"] = total;
     summary["stages"] = stages.Json();
     summary["peak_rss_mib"] = PeakRssMib();
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
-  log.Info("{}", FormatTable({&fg}, {sc}));
+  log.Info("{}", FormatTable({&fg}, {sc}, {ho}));
   const auto& so = fg.diagnostics["solver"];
   log.Info("solver: {} nodes, {} iterations, {}; outputs in {} ({:.2f} s in all)",
            so["nodes"].get<size_t>(), so["iterations"].get<int>(),

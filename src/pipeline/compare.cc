@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -48,6 +49,53 @@ std::string MarkdownTable(const std::vector<const Solution*>& sols,
   return t;
 }
 
+// The holdout table of report.md (one row per estimator) and its windows.
+std::string MarkdownHoldout(const JobData& data, const std::vector<const Solution*>& sols,
+                            const std::vector<std::optional<eval::HoldoutScore>>& holdout) {
+  std::string t = fmt::format(
+      "## Withheld GNSS fixes (holdout)\n\n{} window{}: the fixes inside them were kept from "
+      "every estimator and are the reference here (estimated antenna position, interpolated at "
+      "each fix, minus the fix).\n\n"
+      "| estimator | holdout drift RMS [m] | err/std N / E / D | inside 95 % | epochs |\n"
+      "|---|---|---|---|---|\n",
+      data.holdout.size(), data.holdout.size() == 1 ? "" : "s");
+  for (size_t i = 0; i < sols.size(); ++i) {
+    if (!holdout[i]) continue;
+    const eval::HoldoutScore& h = *holdout[i];
+    const bool std_ok = h.has_std && h.epochs > 0;
+    t += fmt::format("| {} | {:.3f} | {} | {} | {} |\n", sols[i]->name, h.rms_of_max_horizontal_m,
+                     std_ok ? fmt::format("{:.2f} / {:.2f} / {:.2f}", h.ratio_ned.x(),
+                                          h.ratio_ned.y(), h.ratio_ned.z())
+                            : std::string("-"),
+                     std_ok ? fmt::format("{:.0f} %", 100.0 * h.inside_95_share) : std::string("-"),
+                     h.epochs);
+  }
+  t += "\n| window [s of week] | source | fixes |";
+  for (const Solution* s : sols) t += fmt::format(" {} max hor. [m] |", s->name);
+  t += "\n|---|---|---|";
+  for (size_t i = 0; i < sols.size(); ++i) t += "---|";
+  t += "\n";
+  for (size_t w = 0; w < data.holdout.size(); ++w) {
+    size_t fixes = 0;
+    for (const auto& h : holdout) {
+      if (h) fixes = std::max(fixes, h->windows[w].fixes);
+    }
+    t += fmt::format("| {:.2f} - {:.2f} | {} | {} |", data.holdout[w].start_s,
+                     data.holdout[w].end_s, data.holdout_source[w], fixes);
+    for (const auto& h : holdout) {
+      t += h && h->windows[w].fixes > 0 ? fmt::format(" {:.3f} |", h->windows[w].max_horizontal_m)
+                                        : std::string(" - |");
+    }
+    t += "\n";
+  }
+  t += "\nHoldout drift: the RMS over the windows of the maximum horizontal error inside each. "
+       "err/std: per axis, the RMS over the withheld epochs of the error divided by "
+       "sqrt(std_est^2 + std_fix^2), the estimator's std interpolated at the fix and the fix's "
+       "reported std (1 is consistent). Inside 95 %: the share of epochs whose north-east error "
+       "lies inside the 95 % ellipse of that std (chi-square, 2 dof).\n\n";
+  return t;
+}
+
 eval::BiasSeries ToBiasSeries(const std::string& name, const std::vector<io::ImuErrorRecord>& r) {
   eval::BiasSeries b;
   b.name = name;
@@ -65,7 +113,7 @@ int RunCompareCommand(const CompareArgs& args) {
   Log& log = Log::Get();
   const auto t0 = std::chrono::steady_clock::now();
   const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
-  const JobData data = LoadJob(cfg);
+  const JobData data = LoadJob(cfg, false, HoldoutOf(args.holdout));
   const std::string& dir = cfg.paths.output_dir;
   log.Info("memsgins compare: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} "
            "outages",
@@ -94,6 +142,7 @@ int RunCompareCommand(const CompareArgs& args) {
   if (fg) sols.push_back(&*fg);
   WriteVehicleOutputs(data, sols);
   std::vector<std::optional<Score>> scores;
+  std::vector<std::optional<eval::HoldoutScore>> holdout;
   nlohmann::json doc;
   doc["config"] = args.config_path;
   doc["config_kind"] = io::ToString(cfg.kind);
@@ -103,10 +152,13 @@ int RunCompareCommand(const CompareArgs& args) {
   doc["vehicle"] = VehicleJson(data);
   doc["outages"] = nlohmann::json::array();
   for (const auto& w : data.outages) doc["outages"].push_back({w.start_s, w.end_s});
+  if (!data.holdout.empty()) doc["holdout_windows"] = HoldoutWindowsJson(data);
   if (!fg_failure.empty()) doc["smoother_failure"] = fg_failure;
   for (const Solution* s : sols) {
     scores.push_back(ScoreSolution(*s, data));
+    holdout.push_back(ScoreHoldoutOf(*s, data));
     doc["estimators"][s->name] = EstimatorJson(*s, scores.back());
+    if (holdout.back()) doc["estimators"][s->name]["holdout"] = HoldoutToJson(*holdout.back());
   }
 
   // Figures.
@@ -149,6 +201,27 @@ int RunCompareCommand(const CompareArgs& args) {
     std::vector<eval::PlotSolution> others(ps.begin(), ps.end() - 1);
     fig("Differences to the smoother (no truth), with the smoother's 3 sigma",
         eval::PlotDifferences(png("differences.png"), ps.back(), others, data.outages, still));
+  }
+  for (size_t w = 0; w < data.holdout.size(); ++w) {
+    std::vector<std::string> names;
+    std::vector<const eval::HoldoutScore*> hs;
+    for (size_t i = 0; i < sols.size(); ++i) {
+      names.push_back(sols[i]->name);
+      hs.push_back(holdout[i] ? &*holdout[i] : nullptr);
+    }
+    const eval::TimeWindow& win = data.holdout[w];
+    eval::PlotResult r = eval::PlotHoldoutWindow(png(fmt::format("holdout_{}.png", w + 1)), win, w,
+                                                 names, hs);
+    const std::string caption =
+        fmt::format("Holdout window {} ({:.2f} - {:.2f} s of week, {}): errors against the "
+                    "withheld fixes with +-1 and +-3 sigma",
+                    w + 1, win.start_s, win.end_s, data.holdout_source[w]);
+    if (!r.ok && r.message == "no withheld fixes in the window") {
+      log.Warn("holdout window {:.2f} - {:.2f}: no withheld GNSS fix inside it, nothing to score",
+               win.start_s, win.end_s);
+      continue;
+    }
+    fig(caption, r);
   }
   {
     std::vector<eval::BiasSeries> bs;
@@ -202,12 +275,13 @@ int RunCompareCommand(const CompareArgs& args) {
   md += "\nOutage drift: the RMS over the GNSS outages of the maximum horizontal error inside "
         "each outage. NEES: average normalised error squared of position and attitude (3 dof "
         "each; 3 is consistent).\n\n";
+  if (!data.holdout.empty()) md += MarkdownHoldout(data, sols, holdout);
   for (const auto& [caption, r] : figs) {
     if (r.ok) md += fmt::format("## {}\n\n![{}]({})\n\n", caption, caption, fs::path(r.path).filename().string());
   }
   io::WriteFileAtomically(png("report.md"), md);
 
-  log.Info("{}", FormatTable(sols, scores));
+  log.Info("{}", FormatTable(sols, scores, holdout));
   log.Info("report: {}  data: {}  ({:.2f} s in all)", png("report.md"), png("comparison.json"),
            total);
   return 0;

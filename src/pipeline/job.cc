@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -57,6 +59,45 @@ std::vector<eval::TimeWindow> ExpandOutages(const io::OutageSettings& o, double 
   return out;
 }
 
+HoldoutRequest ParseHoldout(const std::string& text) {
+  HoldoutRequest r;
+  const std::string expected =
+      "expected 'auto' or windows t0:len,t0:len,... (t0 in GPS seconds of week as the GNSS "
+      "fixes carry them, len in seconds), e.g. 408700:15,408800:30";
+  if (text == "auto") {
+    r.automatic = true;
+    return r;
+  }
+  if (text.empty()) throw Error("--holdout: empty: " + expected);
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    size_t end = text.find(',', begin);
+    if (end == std::string::npos) end = text.size();
+    std::string item = text.substr(begin, end - begin);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front()))) item.erase(0, 1);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back()))) item.pop_back();
+    const size_t colon = item.find(':');
+    auto number = [&](const std::string& s, double* v) {
+      if (s.empty() || std::isspace(static_cast<unsigned char>(s.front()))) return false;
+      char* stop = nullptr;
+      *v = std::strtod(s.c_str(), &stop);
+      return stop == s.c_str() + s.size() && std::isfinite(*v);
+    };
+    double t0 = 0.0, len = 0.0;
+    if (colon == std::string::npos || !number(item.substr(0, colon), &t0) ||
+        !number(item.substr(colon + 1), &len)) {
+      throw Error(fmt::format("--holdout: cannot read '{}' in '{}': {}", item, text, expected));
+    }
+    if (!(len > 0.0)) {
+      throw Error(fmt::format("--holdout: the length of '{}' is {} s: expected len > 0", item,
+                              len));
+    }
+    r.windows.push_back(eval::TimeWindow{t0, t0 + len});
+    begin = end + 1;
+  }
+  return r;
+}
+
 namespace {
 
 // An IMU file read as a stream with the calibration compensation of PrepareInputs.
@@ -82,11 +123,13 @@ class CompensatedFileSource final : public imu::ImuSource {
 };
 
 JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
-                    ins::Trajectory truth, std::optional<ImuStream> stream);
+                    ins::Trajectory truth, std::optional<ImuStream> stream,
+                    const HoldoutRequest& holdout);
 
 }  // namespace
 
-JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu) {
+JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu,
+                const HoldoutRequest& holdout) {
   // The readers the configuration's input formats select, and the checks across files
   // (io/inputs.h); their warnings (IMU gaps bridged, GNSS outside the IMU span) go to the user.
   Log& log = Log::Get();
@@ -108,7 +151,7 @@ JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu) {
     stream->span = in.imu_span;
   }
   return PrepareWith(config, std::move(in.imu), std::move(in.gnss), std::move(in.truth),
-                     std::move(stream));
+                     std::move(stream), holdout);
 }
 
 std::unique_ptr<imu::ImuSource> OpenImu(const JobData& data) {
@@ -127,11 +170,107 @@ imu::ImuSpan ImuSpanOf(const JobData& data) {
 
 namespace {
 
+std::string WindowText(const eval::TimeWindow& w) {
+  return fmt::format("[{:.3f}, {:.3f}]", w.start_s, w.end_s);
+}
+
+// The holdout windows of d (d.holdout, d.holdout_source) from the request and the imposed
+// outages, checked against the fixes of d.gnss_all inside the IMU span [t0, t1].
+void ResolveHoldout(const HoldoutRequest& request, double t0, double t1, JobData* d) {
+  std::vector<std::pair<eval::TimeWindow, std::string>> all;
+  for (const eval::TimeWindow& w : d->imposed_outages) all.emplace_back(w, "gnss.outages");
+  if (request.Any()) {
+    ins::GnssSeries usable;
+    for (const ins::GnssSample& g : d->gnss_all) {
+      if (g.t_s >= t0 && g.t_s <= t1 && g.std_ned_m.maxCoeff() <= d->config.gnss_threshold_m) {
+        usable.push_back(g);
+      }
+    }
+    if (usable.empty()) {
+      throw Error(fmt::format("--holdout: no GNSS fix inside the IMU time span [{:.3f}, {:.3f}]: "
+                              "expected fixes to withhold",
+                              t0, t1));
+    }
+    const double a = std::max(t0, usable.front().t_s);
+    const double b = std::min(t1, usable.back().t_s);
+    std::vector<eval::TimeWindow> windows = request.windows;
+    if (request.automatic) {
+      const eval::AutoHoldoutOptions o;
+      windows = eval::PlaceAutoHoldout(usable, a, b, d->imposed_outages, o);
+      if (windows.empty()) {
+        const double margin = std::min(o.edge_margin_s, o.short_mission_share * (b - a));
+        throw Error(fmt::format(
+            "--holdout auto: no {:.0f} s window fits: expected one inside [{:.3f}, {:.3f}] (the "
+            "data's span less {:.0f} s at each end) where at least {:.0f} % of the GNSS fixes "
+            "move faster than {} m/s, {:.0f} s away from the imposed outages; give the windows "
+            "as t0:len instead",
+            o.window_s, a + margin, b - margin, margin, 100.0 * o.moving_share, o.min_speed_mps,
+            o.min_gap_s));
+      }
+    }
+    std::sort(windows.begin(), windows.end(), [](const eval::TimeWindow& x,
+                                                 const eval::TimeWindow& y) {
+      return x.start_s < y.start_s;
+    });
+    for (size_t i = 0; i < windows.size(); ++i) {
+      const eval::TimeWindow& w = windows[i];
+      if (w.start_s < a || w.end_s > b) {
+        throw Error(fmt::format("--holdout: window {} lies outside the data's time span "
+                                "[{:.3f}, {:.3f}] (GPS seconds of week where the IMU and the GNSS "
+                                "both are): expected t0:len inside it",
+                                WindowText(w), a, b));
+      }
+      if (i > 0 && w.start_s < windows[i - 1].end_s) {
+        throw Error(fmt::format("--holdout: windows {} and {} overlap: expected separate windows",
+                                WindowText(windows[i - 1]), WindowText(w)));
+      }
+      for (const eval::TimeWindow& o : d->imposed_outages) {
+        if (w.start_s < o.end_s && o.start_s < w.end_s) {
+          throw Error(fmt::format("--holdout: window {} overlaps the imposed outage {} "
+                                  "(gnss.outages, scored as a holdout window already): expected "
+                                  "windows apart from it",
+                                  WindowText(w), WindowText(o)));
+        }
+      }
+      all.emplace_back(w, "holdout");
+    }
+  }
+  std::stable_sort(all.begin(), all.end(), [](const auto& x, const auto& y) {
+    return x.first.start_s < y.first.start_s;
+  });
+  for (const auto& [w, source] : all) {
+    d->holdout.push_back(w);
+    d->holdout_source.push_back(source);
+  }
+}
+
+// The estimators must have used a fix before the first --holdout window: a window before any
+// fix measures the initial state's error, not a bridged outage.
+void CheckHoldoutStart(const HoldoutRequest& request, const JobData& d) {
+  if (!request.Any()) return;
+  const double start = d.initial.t_s;
+  for (size_t i = 0; i < d.holdout.size(); ++i) {
+    if (d.holdout_source[i] != "holdout") continue;
+    const eval::TimeWindow& w = d.holdout[i];
+    const bool fix_before = std::any_of(d.gnss.begin(), d.gnss.end(), [&](const ins::GnssSample& g) {
+      return g.t_s >= start - 1e-9 && g.t_s <= w.start_s;
+    });
+    if (!fix_before) {
+      throw Error(fmt::format(
+          "--holdout: window {} leaves no GNSS fix before it once the estimators start (at "
+          "{:.3f}{}): expected the first window after at least one fix they use",
+          WindowText(w), start, d.alignment.empty() ? "" : ", after the alignment"));
+    }
+    break;  // the first --holdout window decides
+  }
+}
+
 // Reads nothing: the compensation, outages, GNSS selection and initial state of PrepareJob.
 // With stream, imu holds only the first records (for the alignment): the span is the
 // stream's, and the compensation is recorded in it for the later reads.
 JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
-                      ins::GnssSeries gnss, ins::Trajectory truth, ImuStream* stream) {
+                      ins::GnssSeries gnss, ins::Trajectory truth, ImuStream* stream,
+                      const HoldoutRequest& holdout) {
   JobData d;
   d.config = config;
   Log& log = Log::Get();
@@ -158,12 +297,17 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
   }
 
   d.imposed_outages = ExpandOutages(config.outages, t0, t1);
+  ResolveHoldout(holdout, t0, t1, &d);
   int skipped_threshold = 0;
   for (const ins::GnssSample& g : d.gnss_all) {
     if (g.t_s < t0 || g.t_s > t1) continue;
-    if (InsideAny(g.t_s, d.imposed_outages)) continue;
+    const bool withheld = InsideAny(g.t_s, d.holdout);
     if (g.std_ned_m.maxCoeff() > config.gnss_threshold_m) {
-      ++skipped_threshold;
+      if (!withheld) ++skipped_threshold;
+      continue;
+    }
+    if (withheld) {
+      d.withheld.push_back(g);
       continue;
     }
     d.gnss.push_back(g);
@@ -171,6 +315,19 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
   if (skipped_threshold > 0) {
     log.Info("{} GNSS fixes skipped: std above the threshold of {} m", skipped_threshold,
              config.gnss_threshold_m);
+  }
+  if (holdout.Any() && d.gnss.empty()) {
+    throw Error(fmt::format("--holdout: the windows withhold every GNSS fix the estimators could "
+                            "use ({} withheld): expected windows that leave fixes outside them",
+                            d.withheld.size()));
+  }
+  if (!d.holdout.empty()) {
+    log.Info("holdout: {} window{}, {:.1f} s in all, {} GNSS fixes withheld as the reference",
+             d.holdout.size(), d.holdout.size() == 1 ? "" : "s", [&] {
+               double s = 0.0;
+               for (const auto& w : d.holdout) s += w.end_s - w.start_s;
+               return s;
+             }(), d.withheld.size());
   }
   d.outages = eval::DetectOutages(d.gnss);
 
@@ -242,9 +399,11 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
 namespace {
 
 JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
-                    ins::Trajectory truth, std::optional<ImuStream> stream) {
+                    ins::Trajectory truth, std::optional<ImuStream> stream,
+                    const HoldoutRequest& holdout) {
   JobData d = PrepareInputs(config, std::move(imu), std::move(gnss), std::move(truth),
-                            stream ? &*stream : nullptr);
+                            stream ? &*stream : nullptr, holdout);
+  CheckHoldoutStart(holdout, d);
   if (stream) {
     // The first records served the alignment; the estimators read the file.
     d.imu.clear();
@@ -265,8 +424,9 @@ JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins:
 }  // namespace
 
 JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
-                   ins::Trajectory truth) {
-  return PrepareWith(config, std::move(imu), std::move(gnss), std::move(truth), std::nullopt);
+                   ins::Trajectory truth, const HoldoutRequest& holdout) {
+  return PrepareWith(config, std::move(imu), std::move(gnss), std::move(truth), std::nullopt,
+                     holdout);
 }
 
 void WriteSolution(const Solution& s, const std::string& dir) {
@@ -359,6 +519,63 @@ nlohmann::json ScoreToJson(const Score& sc) {
                {"epochs", sc.nees.epochs},
                {"dof", 3}};
   return j;
+}
+
+std::optional<eval::HoldoutScore> ScoreHoldoutOf(const Solution& s, const JobData& data) {
+  if (data.holdout.empty()) return std::nullopt;
+  return eval::ScoreHoldout(s.trajectory, s.std, data.withheld, data.holdout,
+                            data.config.lever_arm_b_m);
+}
+
+namespace {
+nlohmann::json FiniteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+}  // namespace
+
+nlohmann::json HoldoutToJson(const eval::HoldoutScore& h) {
+  nlohmann::json windows = nlohmann::json::array();
+  for (const eval::HoldoutWindowScore& w : h.windows) {
+    windows.push_back({{"start_s", w.window.start_s},
+                       {"end_s", w.window.end_s},
+                       {"fixes", w.fixes},
+                       {"max_horizontal_m", w.max_horizontal_m}});
+  }
+  nlohmann::json j;
+  j["windows"] = windows;
+  j["rms_of_max_horizontal_m"] = h.rms_of_max_horizontal_m;
+  j["ratio_ned"] = h.has_std && h.epochs > 0
+                       ? nlohmann::json::array({h.ratio_ned.x(), h.ratio_ned.y(), h.ratio_ned.z()})
+                       : nlohmann::json(nullptr);
+  j["inside_95_share"] = FiniteOrNull(h.inside_95_share);
+  j["epochs"] = h.epochs;
+  return j;
+}
+
+nlohmann::json HoldoutWindowsJson(const JobData& data) {
+  nlohmann::json a = nlohmann::json::array();
+  for (size_t i = 0; i < data.holdout.size(); ++i) {
+    const eval::TimeWindow& w = data.holdout[i];
+    const auto n = std::count_if(data.withheld.begin(), data.withheld.end(),
+                                 [&](const ins::GnssSample& g) { return w.Contains(g.t_s); });
+    a.push_back({{"start_s", w.start_s},
+                 {"end_s", w.end_s},
+                 {"source", data.holdout_source[i]},
+                 {"fixes_withheld", n}});
+  }
+  return a;
+}
+
+bool NearHoldout(const JobData& data, double t) {
+  // data.holdout is sorted by start: the windows starting (less 1 s) at or before t, latest
+  // first (imposed windows may overlap one another).
+  const auto& h = data.holdout;
+  auto it = std::upper_bound(h.begin(), h.end(), t, [](double x, const eval::TimeWindow& w) {
+    return x < w.start_s - 1.0;
+  });
+  for (int k = 0; k < 4 && it != h.begin(); ++k) {
+    --it;
+    if (t <= it->end_s + 1.0) return true;
+  }
+  return false;
 }
 
 void WriteJson(const std::string& path, const nlohmann::json& doc) {

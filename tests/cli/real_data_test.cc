@@ -114,6 +114,21 @@ TEST_F(WalkTest, CompareAlignsBridgesTheOutageAndWeightsFloatEpochs) {
   EXPECT_LT(fg.fixed_rms, 0.08);
   EXPECT_GT(fg.float_rms, 1.5 * fg.fixed_rms);
   EXPECT_LT(fg.float_rms, 0.3);
+
+  // The imposed outage is scored as a holdout window against the same withheld fixes (no lever
+  // arm here): its maxima are the ones above.
+  ASSERT_EQ(c["holdout_windows"].size(), 1u) << c;
+  EXPECT_EQ(c["holdout_windows"][0]["source"], "gnss.outages");
+  EXPECT_EQ(c["holdout_windows"][0]["fixes_withheld"].get<int>(), 60);
+  for (const auto& [name, res] : {std::pair<const char*, const Residuals*>{"kf", &kf},
+                                  {"rts", &rts},
+                                  {"fg", &fg}}) {
+    const nlohmann::json& h = c["estimators"][name]["holdout"];
+    EXPECT_EQ(h["epochs"].get<int>(), 60) << name;
+    EXPECT_NEAR(h["windows"][0]["max_horizontal_m"].get<double>(), res->outage_max, 2e-3) << name;
+    ASSERT_TRUE(h["ratio_ned"].is_array()) << name;
+    EXPECT_GT(h["ratio_ned"][0].get<double>(), 0.0) << name;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "memsgins/eval/holdout.h"
 #include "memsgins/eval/metrics.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
@@ -65,6 +66,14 @@ PlotResult PlotDifferences(const std::string& png, const PlotSolution& reference
                            const std::vector<PlotSolution>& others,
                            const std::vector<TimeWindow>& outages,
                            const std::vector<TimeWindow>& still = {});
+
+// One holdout window: for each estimator (a row of panels), its north and east errors
+// against the withheld fixes (estimated antenna - fix) against time, with the +-1 sigma
+// (dark) and +-3 sigma (light) bands of the combined std sqrt(std_est^2 + std_fix^2).
+// scores[k] belongs to names[k]; window_index selects the epochs of scores[k]->detail.
+PlotResult PlotHoldoutWindow(const std::string& png, const TimeWindow& window, size_t window_index,
+                             const std::vector<std::string>& names,
+                             const std::vector<const HoldoutScore*>& scores);
 
 // Monte Carlo figures. A named series of (x, y) points.
 struct NamedSeries {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "memsgins/eval/holdout.h"
 #include "memsgins/eval/metrics.h"
 #include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
@@ -45,6 +46,13 @@ struct JobData {
   ins::GnssSeries gnss;           // the fixes the estimators may use (imposed outages and the
                                   // std threshold removed)
   std::vector<eval::TimeWindow> imposed_outages;  // from the configuration
+  // Withheld-GNSS validation: every window whose fixes the estimators never see and which are
+  // scored as the reference (pipeline ScoreHoldoutOf): the --holdout windows and the imposed
+  // outages, sorted by time; holdout_source[i] is "holdout" or "gnss.outages".
+  std::vector<eval::TimeWindow> holdout;
+  std::vector<std::string> holdout_source;
+  ins::GnssSeries withheld;       // the fixes inside `holdout` (inside the IMU span, std
+                                  // threshold applied): the reference of the scoring
   std::vector<eval::TimeWindow> outages;          // every gap of `gnss` (scored as outages)
   ins::Trajectory truth;          // empty without a truth file
   ins::NavState initial;          // the IMU centre at imu.front().t_s
@@ -56,12 +64,28 @@ struct JobData {
   double still_detection_s = 0.0;
 };
 
+// What --holdout asks for: windows given as text, or placed automatically.
+struct HoldoutRequest {
+  bool automatic = false;                  // --holdout auto (eval::PlaceAutoHoldout)
+  std::vector<eval::TimeWindow> windows;   // --holdout t0:len,... (GPS seconds of week, s)
+  bool Any() const { return automatic || !windows.empty(); }
+};
+// Parses --holdout's text: "auto", or "t0:len,t0:len,..." with t0 in the GNSS file's time
+// scale (GPS seconds of week) and len > 0 [s]. Throws memsgins::Error naming --holdout.
+HoldoutRequest ParseHoldout(const std::string& text);
+
 // Reads and checks every input of the configuration. Throws memsgins::Error. With
 // stream_imu, an i2Nav IMU file is read once to be checked (its first records kept for the
 // alignment, then dropped) and left on disk for the estimators to stream (JobData::imu_stream)
 // when no land-vehicle constraint is on (the still detection holds the records); otherwise,
 // and for the other IMU formats, it is read whole.
-JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu = false);
+// With a holdout request, the windows are checked against the data (inside the span where the
+// IMU and the GNSS both are, not overlapping each other or an imposed outage, at least one
+// fix left before the first window once the estimators start and one after) or placed
+// (automatic); their fixes leave data.gnss and go to data.withheld. Bad windows throw an
+// Error naming --holdout.
+JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu = false,
+                const HoldoutRequest& holdout = {});
 // The IMU records as the estimators read them: over data.imu, or from data.imu_stream's file
 // (the source must not outlive data).
 std::unique_ptr<imu::ImuSource> OpenImu(const JobData& data);
@@ -69,7 +93,7 @@ std::unique_ptr<imu::ImuSource> OpenImu(const JobData& data);
 imu::ImuSpan ImuSpanOf(const JobData& data);
 // The same from data already in memory (the Monte Carlo driver's simulated sets).
 JobData PrepareJob(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
-                   ins::Trajectory truth);
+                   ins::Trajectory truth, const HoldoutRequest& holdout = {});
 
 // The still intervals of a job for ZUPT / ZARU. No IMU test can tell standing still from
 // driving at constant speed on a smooth road (ins/still_detector.h), so the detection has two
@@ -126,6 +150,17 @@ struct Score {
 };
 std::optional<Score> ScoreSolution(const Solution& solution, const JobData& data);
 nlohmann::json ScoreToJson(const Score& score);
+
+// The solution against the withheld fixes of data.holdout (eval::ScoreHoldout with the
+// configuration's lever arm); nullopt when there are no holdout windows.
+std::optional<eval::HoldoutScore> ScoreHoldoutOf(const Solution& solution, const JobData& data);
+// The `holdout` block of an estimator in summary.json / comparison.json.
+nlohmann::json HoldoutToJson(const eval::HoldoutScore& score);
+// The top-level list of the holdout windows: start_s, end_s, source, fixes_withheld.
+nlohmann::json HoldoutWindowsJson(const JobData& data);
+// The solution's trajectory is needed at these times only for the holdout scoring (a streamed
+// smoother output keeps just these epochs): inside a holdout window or within 1 s of one.
+bool NearHoldout(const JobData& data, double t_s);
 
 // The forward KF (and its RTS pass when rts is set) on a job.
 struct FilterOutputs {
