@@ -207,6 +207,14 @@ void ResolveHoldout(const HoldoutRequest& request, double t0, double t1, JobData
             o.window_s, a + margin, b - margin, margin, 100.0 * o.moving_share, o.min_speed_mps,
             o.min_gap_s));
       }
+      std::string text;
+      for (const eval::TimeWindow& w : windows) {
+        text += fmt::format("{}{:.1f}:{:.0f}", text.empty() ? "" : ",", w.start_s,
+                            w.end_s - w.start_s);
+      }
+      Log::Get().Info("--holdout auto: {} window{} ({}): --holdout {}", windows.size(),
+                      windows.size() == 1 ? "" : "s",
+                      fmt::format("{:.0f} s where the vehicle moves", o.window_s), text);
     }
     std::sort(windows.begin(), windows.end(), [](const eval::TimeWindow& x,
                                                  const eval::TimeWindow& y) {

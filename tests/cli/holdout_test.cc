@@ -203,6 +203,21 @@ TEST_F(HoldoutCliTest, CompareOnASimulatedDriveReportsEveryEstimator) {
   EXPECT_NEAR(sh["ratio_ned"][1].get<double>(), fg["ratio_ned"][1].get<double>(), 1e-6);
   EXPECT_EQ(ss["holdout_windows"].size(), 1u);
 
+  // auto on the 86 s drive: margins of a quarter (21.5 s) at each end, one 30 s window in
+  // the middle of the span left, where the car moves; the log gives it as --holdout text.
+  const RunResult a = Run({"filter", (dir_ / "sim" / "config.yaml").string(), "--out",
+                           (dir_ / "auto").string(), "--holdout", "auto"});
+  ASSERT_EQ(a.exit_code, 0) << a;
+  EXPECT_NE(a.out.find("--holdout auto: 1 window (30 s where the vehicle moves): --holdout "),
+            std::string::npos) << a;
+  const nlohmann::json as = ReadJson(dir_ / "auto" / "summary.json");
+  ASSERT_EQ(as["holdout_windows"].size(), 1u);
+  const double start = as["holdout_windows"][0]["start_s"].get<double>();
+  EXPECT_NEAR(as["holdout_windows"][0]["end_s"].get<double>() - start, 30.0, 1e-9);
+  EXPECT_GE(start, 200020.0);
+  EXPECT_LE(start + 30.0, 200066.0);
+  EXPECT_GE(as["holdout_windows"][0]["fixes_withheld"].get<int>(), 29);
+
   const std::string md = ReadText(out / "report.md");
   EXPECT_NE(md.find("## Withheld GNSS fixes (holdout)"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "holdout_1.png") || md.find("holdout_1.png") == std::string::npos);
