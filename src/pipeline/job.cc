@@ -330,12 +330,10 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
                             d.withheld.size()));
   }
   if (!d.holdout.empty()) {
+    double withheld_s = 0.0;
+    for (const eval::TimeWindow& w : d.holdout) withheld_s += w.end_s - w.start_s;
     log.Info("holdout: {} window{}, {:.1f} s in all, {} GNSS fixes withheld as the reference",
-             d.holdout.size(), d.holdout.size() == 1 ? "" : "s", [&] {
-               double s = 0.0;
-               for (const auto& w : d.holdout) s += w.end_s - w.start_s;
-               return s;
-             }(), d.withheld.size());
+             d.holdout.size(), d.holdout.size() == 1 ? "" : "s", withheld_s, d.withheld.size());
   }
   d.outages = eval::DetectOutages(d.gnss);
 
