@@ -289,7 +289,13 @@ int RunTuneCommand(const TuneArgs& args) {
   io::ProcessingConfig job_cfg = cfg;
   job_cfg.vehicle = io::VehicleSettings{};
   job_cfg.vehicle.still_detector = cfg.vehicle.still_detector;
-  const JobData data = LoadJob(job_cfg, /*stream_imu=*/true);
+  const HoldoutRequest holdout =
+      args.holdout.empty() ? HoldoutRequest{} : ParseHoldout(args.holdout);
+  const JobData data = LoadJob(job_cfg, /*stream_imu=*/true, holdout);
+  if (!data.holdout.empty()) {
+    log.Info("tune: {} GNSS fixes in {} window{} withheld from the estimation", data.withheld.size(),
+             data.holdout.size(), data.holdout.size() == 1 ? "" : "s");
+  }
   log.Info("memsgins tune: {} ({}), {} IMU records, {} GNSS fixes used", args.config_path,
            io::ToString(cfg.kind), ImuSpanOf(data).count, data.gnss.size());
   const NoiseTuningResult r = TuneNoise(data);
