@@ -3,7 +3,7 @@
 # 134 s). The data stay in /work/shared/data/rtklibexplorer_walk_0827 (BSD 3-Clause, see the
 # LICENSE there); paths are relative to this file: data/real/ -> ../../../shared/data/...
 #
-# Time scale of the IMU's time column (established from the data, io engineer):
+# Time scale of the IMU's time column (established from the data):
 #   The IMU file counts seconds since 1970 (1756402240.961 ... 1756402375.232); the GNSS file
 #   gives GPST dates (2025/08/28 17:30:39.749 ... 17:32:53.499 = 408639.749 ... 408773.499 s of
 #   GPS week 2381). Read as UTC, the IMU would start at 408658.961 GPS s (18 leap seconds
@@ -63,7 +63,7 @@ alignment:
   min_gnss_speed_mps: 0.8
   min_still_s: 2
   # A hand-held phone points where it is held, not where it walks: 28 deg RMS off the GNSS
-  # track on this recording (session 2). The GNSS-course heading gets that much std.
+  # track on this recording. The GNSS-course heading gets that much std.
   course_model_std_deg: 20
 
 imu_noise:

@@ -465,6 +465,8 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   c.calibration = cal;
   c.lever_arm_b_m = vec(2.0) - Vec3::Constant(1.0);
   c.gnss_threshold_m = 0.5 + u(rng);
+  c.gnss_input.std_scale_ned = vec(2.0) + Vec3::Constant(0.1);
+  c.gnss_input.std_scale_by_quality[2] = vec(3.0) + Vec3::Constant(0.01);  // float
   c.outages.windows = {{c.start_time_s + 10.0, c.start_time_s + 70.0},
                        {c.start_time_s + 100.0, c.start_time_s + 100.5}};
   c.outages.periodic_start_s = c.start_time_s + 200.0;
@@ -580,6 +582,10 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     ExpectVecNear(b.calibration->accel.nonlinearity, a.calibration->accel.nonlinearity);
     ExpectVecNear(b.lever_arm_b_m, a.lever_arm_b_m);
     EXPECT_EQ(b.gnss_threshold_m, a.gnss_threshold_m);
+    ExpectVecNear(b.gnss_input.std_scale_ned, a.gnss_input.std_scale_ned);
+    for (size_t q = 0; q < 7; ++q) {
+      ExpectVecNear(b.gnss_input.std_scale_by_quality[q], a.gnss_input.std_scale_by_quality[q]);
+    }
     ASSERT_EQ(b.outages.windows.size(), 2u);
     EXPECT_EQ(b.outages.windows[1].start_s, a.outages.windows[1].start_s);
     EXPECT_EQ(b.outages.windows[1].end_s, a.outages.windows[1].end_s);
