@@ -552,6 +552,7 @@ void ForwardFilter<N>::ProcessGnss(size_t index) {
   }
   if (opt_.trace != nullptr) TraceEpochAt(g, H, y, sd);
   stat.nis = inno.nis;
+  stat.normalized = y.cwiseQuotient(inno.S.diagonal().cwiseSqrt()).template cast<float>();
   if (inno.nis > gate_nis_) {
     if (opt_.max_consecutive_rejections <= 0 ||
         consecutive_rejections_ < opt_.max_consecutive_rejections) {

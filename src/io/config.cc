@@ -1,4 +1,5 @@
 #include "memsgins/io/config.h"
+#include "memsgins/imu/presets.h"
 
 #include <fmt/format.h>
 
@@ -15,6 +16,11 @@
 #include "memsgins/io/gnss_file.h"
 
 namespace memsgins::io {
+namespace {
+// The grade `imu_noise: auto` starts from: the most pessimistic MEMS preset.
+constexpr const char* kAutoNoisePreset = "consumer";
+}  // namespace
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -335,11 +341,21 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
     c->initial_state = s;
   }
 
-  // The noise block first: the sensor-error std default to it.
-  Section& noise = doc.Child(root, "imu_noise");
-  if (!noise.present()) root.Missing("imu_noise");
+  // The noise block first: the sensor-error std default to it. `imu_noise: auto` starts the
+  // estimation from the consumer preset's noise (pipeline/tune.h); `imu_noise.auto: true`
+  // from the block's values.
   const auto nn = NonNegative();
   imu::ImuNoise& n = c->noise;
+  const bool noise_preset = root.IsScalarValue("imu_noise", "auto");
+  Section& noise = doc.Child(root, noise_preset ? "" : "imu_noise");
+  if (noise_preset) {
+    n = imu::NoiseFromModel(imu::Preset(kAutoNoisePreset));
+    c->noise_auto = true;
+  } else if (!noise.present()) {
+    root.Missing("imu_noise");
+  }
+  if (!noise_preset) {
+  c->noise_auto = noise.Bool("auto").value_or(false);
   n.arw = Map3(noise.Required("arw_deg_per_sqrt_h", noise.Vector("arw_deg_per_sqrt_h", nn, true)),
                imu::DegPerSqrtHourToRadPerSqrtS);
   n.vrw = Map3(noise.Required("vrw_mps_per_sqrt_h", noise.Vector("vrw_mps_per_sqrt_h", nn, true)),
@@ -360,6 +376,7 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   n.accel_bias_rw =
       Map3(noise.Vector("accel_bias_rw_ug_per_sqrt_h", nn, true).value_or(Vec3::Zero()),
            imu::UgPerSqrtHourToMps2PerSqrtS);
+  }
 
   Section& std_s = doc.Child(root, "initial_std");
   InitialStd& is = c->initial_std;
@@ -404,7 +421,11 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   c->lever_arm_b_m = gnss.Vector("lever_arm_frd_m").value_or(Vec3::Zero());
   c->gnss_threshold_m = gnss.Number("threshold_m", WithInfinity(Positive())).value_or(kInf);
   c->outages.windows = gnss.Windows("outages").value_or(std::vector<OutageWindow>{});
-  c->gnss_input.std_scale_ned = gnss.Vector("std_scale_ned", Positive()).value_or(Vec3::Ones());
+  if (gnss.IsScalarValue("std_scale_ned", "auto")) {
+    c->gnss_std_auto = true;
+  } else {
+    c->gnss_input.std_scale_ned = gnss.Vector("std_scale_ned", Positive()).value_or(Vec3::Ones());
+  }
   Section& by_quality = doc.Child(gnss, "std_scale_by_quality");
   for (int q = 0; q < 7; ++q) {
     c->gnss_input.std_scale_by_quality[static_cast<size_t>(q)] =
@@ -1000,6 +1021,7 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
 
   const imu::ImuNoise& n = c.noise;
   fmt::format_to(out, "imu_noise:\n");
+  if (c.noise_auto) fmt::format_to(out, "  auto: true\n");
   fmt::format_to(out, "  arw_deg_per_sqrt_h: {}\n", Seq(n.arw, imu::RadPerSqrtSToDegPerSqrtHour));
   fmt::format_to(out, "  vrw_mps_per_sqrt_h: {}\n", Seq(n.vrw, imu::MpsPerSqrtSToMpsPerSqrtHour));
   fmt::format_to(out, "  gyro_bias_std_deg_per_h: {}\n", Seq(n.gyro_bias_std, deg_h));
@@ -1029,7 +1051,8 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   fmt::format_to(out, "gnss:\n");
   fmt::format_to(out, "  lever_arm_frd_m: {}\n", Seq(c.lever_arm_b_m));
   fmt::format_to(out, "  threshold_m: {}\n", Num(c.gnss_threshold_m));
-  fmt::format_to(out, "  std_scale_ned: {}\n", Seq(c.gnss_input.std_scale_ned));
+  fmt::format_to(out, "  std_scale_ned: {}\n",
+                 c.gnss_std_auto ? std::string("auto") : Seq(c.gnss_input.std_scale_ned));
   {
     std::string q;
     for (int k = 0; k < 7; ++k) {

@@ -182,6 +182,7 @@ int RunFilterCommand(const FilterArgs& args) {
   summary["imu_records"] = data.imu.size();
   summary["gnss_used"] = data.gnss.size();
   summary["vehicle"] = VehicleJson(data);
+  if (!data.noise_tuning.is_null()) summary["noise_tuning"] = data.noise_tuning;
   if (!data.holdout.empty()) summary["holdout_windows"] = HoldoutWindowsJson(data);
   for (const Solution* s : sols) {
     scores.push_back(ScoreSolution(*s, data));
@@ -302,6 +303,7 @@ int RunSmoothCommand(const SmoothArgs& args) {
     summary["imu_records"] = span.count;
     summary["imu_streamed"] = streamed;
     summary["vehicle"] = VehicleJson(data);
+    if (!data.noise_tuning.is_null()) summary["noise_tuning"] = data.noise_tuning;
     summary["estimators"]["fg"] = EstimatorJson(fg, sc);
     if (ho) {
       summary["holdout_windows"] = HoldoutWindowsJson(data);

@@ -150,6 +150,7 @@ int RunCompareCommand(const CompareArgs& args) {
   doc["duration_s"] = data.imu.back().t_s - data.imu.front().t_s;
   doc["gnss_used"] = data.gnss.size();
   doc["vehicle"] = VehicleJson(data);
+  if (!data.noise_tuning.is_null()) doc["noise_tuning"] = data.noise_tuning;
   doc["outages"] = nlohmann::json::array();
   for (const auto& w : data.outages) doc["outages"].push_back({w.start_s, w.end_s});
   if (!data.holdout.empty()) doc["holdout_windows"] = HoldoutWindowsJson(data);

@@ -22,6 +22,7 @@
 #include "memsgins/io/nav_file.h"
 #include "memsgins/io/trajectory_export.h"
 #include "memsgins/pipeline/log.h"
+#include "memsgins/pipeline/tune.h"
 
 namespace memsgins::pipeline {
 
@@ -409,6 +410,30 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
 
 namespace {
 
+// `imu_noise: auto` / `gnss.std_scale_ned: auto`: the noise estimated from the job's own data
+// (pipeline/tune.h) before any estimator runs, applied to the configuration and to the std of
+// every fix (the factor of the estimate over the configured one).
+void EstimateNoise(JobData* d) {
+  Log& log = Log::Get();
+  TuneScope scope;
+  scope.imu = d->config.noise_auto;
+  scope.gnss = d->config.gnss_std_auto;
+  const NoiseTuningResult r = TuneNoise(*d, scope);
+  log.Info("noise estimated from the mission ({}{}{}):\n{}",
+           scope.imu ? "imu_noise: auto" : "", scope.imu && scope.gnss ? ", " : "",
+           scope.gnss ? "gnss.std_scale_ned: auto" : "", FormatTuning(r));
+  WarnAboutTuning(r);
+  const io::GnssInputSettings before = d->config.gnss_input;
+  d->config = WithTunedNoise(d->config, r);
+  for (ins::GnssSeries* series : {&d->gnss, &d->gnss_all, &d->withheld}) {
+    for (ins::GnssSample& g : *series) {
+      g.std_ned_m = g.std_ned_m.cwiseProduct(
+          d->config.gnss_input.StdScale(g.quality).cwiseQuotient(before.StdScale(g.quality)));
+    }
+  }
+  d->noise_tuning = r.ToJson();
+}
+
 JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins::GnssSeries gnss,
                     ins::Trajectory truth, std::optional<ImuStream> stream,
                     const HoldoutRequest& holdout) {
@@ -421,6 +446,7 @@ JobData PrepareWith(const io::ProcessingConfig& config, imu::ImuSeries imu, ins:
     d.imu.shrink_to_fit();
     d.imu_stream = std::move(stream);
   }
+  if (d.config.noise_auto || d.config.gnss_std_auto) EstimateNoise(&d);
   if (d.config.vehicle.Still()) {
     const auto t0 = Clock::now();
     d.still_intervals = DetectStillIntervals(d);
@@ -784,6 +810,32 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
   nlohmann::json rejected = nlohmann::json::array();
   for (const auto& r : kf.gnss.rejected_epochs) rejected.push_back({{"t_s", r.t_s}, {"nis", r.nis}});
   g["rejected_epochs"] = rejected;
+  {
+    // Whiteness and scale of the KF's normalised GNSS innovations (docs/TUNING.md "Whiteness").
+    std::vector<Eigen::Vector3d> z;
+    for (const filter::GnssEpochStat& e : kf.gnss.epochs) {
+      if (e.status == filter::GnssStatus::kUsed || e.status == filter::GnssStatus::kForced) {
+        z.push_back(e.normalized.cast<double>());
+      }
+    }
+    const std::vector<WhitenessReport> w = TestWhitenessPerAxis(z);
+    g["whiteness"] = WhitenessJson(w);
+    std::string coloured, scale;
+    for (const WhitenessReport& x : w) {
+      if (x.coloured) {
+        coloured += fmt::format("{}{} (lag-1 autocorrelation {:.2f})", coloured.empty() ? "" : ", ",
+                                x.axis, x.test.lag1_autocorrelation);
+      }
+      scale += fmt::format("{}{:.2f}", scale.empty() ? "" : "/", x.test.mean_square);
+    }
+    log.Detail("kf: normalised GNSS innovations, mean square N/E/D {} (1 = std fit)", scale);
+    if (!coloured.empty() && !data.config.noise_auto) {
+      log.Warn("the KF's GNSS innovations are correlated in time on {} (multipath, float "
+               "solutions, an unmodelled lever arm or time offset): the std are then optimistic; "
+               "`memsgins tune` estimates the noise, `--holdout` checks the result",
+               coloured);
+    }
+  }
   out.kf.diagnostics["gnss"] = g;
   out.kf.diagnostics["state_size"] = kf.state_size;
   if (veh.Any()) out.kf.diagnostics["vehicle"] = FilterVehicleJson(veh, opt, kf, &kf.vehicle);

@@ -61,7 +61,11 @@ std::vector<TunedValue> Values(const imu::ImuNoise& before, const imu::ImuNoise&
                                const io::GnssInputSettings& gnss_after,
                                const std::array<bool, tune::kNumQualityClasses>& classes,
                                const tune::EstimationResult& last,
-                               const std::vector<tune::FreeParameter>& kept) {
+                               const std::vector<tune::FreeParameter>& kept,
+                               const std::vector<tune::FreeParameter>& excluded) {
+  auto is_excluded = [&](const tune::FreeParameter& p) {
+    return std::find(excluded.begin(), excluded.end(), p) != excluded.end();
+  };
   std::vector<TunedValue> out;
   // The 1-sigma of the std factor (half that of the density multiplier); -1: not estimated.
   auto rel = [&](const tune::FreeParameter& p) {
@@ -74,7 +78,7 @@ std::vector<TunedValue> Values(const imu::ImuNoise& before, const imu::ImuNoise&
     tune::FreeParameter p;
     p.source = source;
     const bool is_kept = std::find(kept.begin(), kept.end(), p) != kept.end();
-    if (!(b > 0.0) || (rel(p) < 0.0 && !is_kept)) return;
+    if (!(b > 0.0) || (rel(p) < 0.0 && !is_kept) || is_excluded(p)) return;
     out.push_back(TunedValue{filter::NoiseSourceName(source), unit, b, a, a / b,
                              std::max(rel(p), 0.0), is_kept});
   };
@@ -115,6 +119,7 @@ std::vector<TunedValue> Values(const imu::ImuNoise& before, const imu::ImuNoise&
       p.quality = q;
       p.axis = a;
       const bool is_kept = std::find(kept.begin(), kept.end(), p) != kept.end();
+      if (is_excluded(p)) continue;
       out.push_back(TunedValue{fmt::format("GNSS std factor{}{} {}", q ? ", " : "",
                                            q ? io::QualityClassName(q) : "", kAxisName[a]),
                                "x", b, f, f / b, std::max(rel(p), 0.0), is_kept});
@@ -125,7 +130,37 @@ std::vector<TunedValue> Values(const imu::ImuNoise& before, const imu::ImuNoise&
 
 }  // namespace
 
-NoiseTuningResult TuneNoise(const JobData& data) {
+std::vector<WhitenessReport> TestWhitenessPerAxis(const std::vector<Eigen::Vector3d>& normalized) {
+  std::vector<WhitenessReport> out;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> z;
+    z.reserve(normalized.size());
+    for (const Eigen::Vector3d& v : normalized) z.push_back(v(a));
+    WhitenessReport w;
+    w.axis = kAxisName[a];
+    w.test = tune::TestWhiteness(z);
+    w.coloured = w.test.p_value < 1e-3 && w.test.lag1_autocorrelation > 0.2;
+    out.push_back(w);
+  }
+  return out;
+}
+
+nlohmann::json WhitenessJson(const std::vector<WhitenessReport>& reports) {
+  nlohmann::json w = nlohmann::json::array();
+  for (const WhitenessReport& x : reports) {
+    w.push_back({{"axis", x.axis},
+                 {"samples", x.test.samples},
+                 {"mean_square", x.test.mean_square},
+                 {"lag1_autocorrelation", x.test.lag1_autocorrelation},
+                 {"ljung_box", x.test.ljung_box},
+                 {"lags", x.test.lags},
+                 {"p_value", x.test.p_value},
+                 {"coloured", x.coloured}});
+  }
+  return w;
+}
+
+NoiseTuningResult TuneNoise(const JobData& data, const TuneScope& scope) {
   const auto t0 = std::chrono::steady_clock::now();
   Log& log = Log::Get();
   const io::ProcessingConfig& c = data.config;
@@ -143,7 +178,7 @@ NoiseTuningResult TuneNoise(const JobData& data) {
   ins::GnssSeries gnss = data.gnss;
   std::array<bool, tune::kNumQualityClasses> classes{};
   tune::EstimationResult last;
-  std::vector<tune::FreeParameter> kept;
+  std::vector<tune::FreeParameter> kept, excluded;
   filter::InnovationTrace trace;
   for (int rec = 0; rec < kMaxRecordings; ++rec) {
     log.Progress("tune: recording", static_cast<double>(rec) / kMaxRecordings);
@@ -160,18 +195,27 @@ NoiseTuningResult TuneNoise(const JobData& data) {
     // The KF's own likelihood no longer rises: the re-linearisations are done.
     if (rec > 0 && trace.log_likelihood - previous < 0.5) break;
     if (rec + 1 == kMaxRecordings) break;
+    if (rec == 0) {
+      // What the scope leaves out is held (and not reported).
+      for (const tune::FreeParameter& p : tune::FreeParameters(trace)) {
+        if ((p.gnss && !scope.gnss) || (!p.gnss && !scope.imu)) excluded.push_back(p);
+      }
+    }
     tune::EstimationOptions eo;
     eo.fixed = kept;
+    eo.fixed.insert(eo.fixed.end(), excluded.begin(), excluded.end());
     tune::EstimationResult est = tune::MaximizeLikelihood(trace, eo);
     r.evaluations += est.evaluations;
     if (rec == 0) {
       // Parameters the data do not inform (the std factor's 1-sigma above kUninformed) keep
       // their configured values; the others are estimated again without them.
       for (const tune::ParameterEstimate& e : est.estimates) {
-        if (0.5 * e.log_std > kUninformed) kept.push_back(e.parameter);
+        if (0.5 * e.log_std > kUninformed) kept.push_back(e.parameter);  // (excluded ones are
+                                                                          // not estimated)
       }
       if (!kept.empty()) {
         eo.fixed = kept;
+        eo.fixed.insert(eo.fixed.end(), excluded.begin(), excluded.end());
         est = tune::MaximizeLikelihood(trace, eo);
         r.evaluations += est.evaluations;
       }
@@ -221,27 +265,20 @@ NoiseTuningResult TuneNoise(const JobData& data) {
         r.gnss_input.std_scale_ned.cwiseProduct(r.gnss_input.std_scale_by_quality[0]);
     r.gnss_input.std_scale_by_quality[0] = c.gnss_input.std_scale_by_quality[0];
   }
-  r.values = Values(c.noise, r.noise, c.gnss_input, r.gnss_input, classes, last, kept);
+  r.values = Values(c.noise, r.noise, c.gnss_input, r.gnss_input, classes, last, kept, excluded);
 
   // Whiteness and scale of the tuned KF's normalised innovations, per axis.
   const tune::LikelihoodEvaluation ev = tune::EvaluateLikelihood(trace, tune::NoiseMultipliers(), true);
   r.used_epochs = ev.epochs;
-  for (int a = 0; a < 3; ++a) {
-    std::vector<double> z;
-    z.reserve(ev.normalized.size());
-    for (const Eigen::Vector3d& v : ev.normalized) z.push_back(v(a));
-    WhitenessReport w;
-    w.axis = kAxisName[a];
-    w.test = tune::TestWhiteness(z);
-    w.coloured = w.test.p_value < 1e-3 && w.test.lag1_autocorrelation > 0.2;
-    r.whiteness.push_back(w);
-  }
+  r.whiteness = TestWhitenessPerAxis(ev.normalized);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
 io::ProcessingConfig WithTunedNoise(io::ProcessingConfig config, const NoiseTuningResult& r) {
   config.noise = r.noise;
+  config.noise_auto = false;
+  config.gnss_std_auto = false;
   config.gnss_input.std_scale_ned = r.gnss_input.std_scale_ned;
   config.gnss_input.std_scale_by_quality = r.gnss_input.std_scale_by_quality;
   return config;
@@ -267,19 +304,52 @@ nlohmann::json NoiseTuningResult::ToJson() const {
                  {"kept_not_informed", t.kept}});
   }
   j["values"] = v;
-  nlohmann::json w = nlohmann::json::array();
-  for (const WhitenessReport& x : whiteness) {
-    w.push_back({{"axis", x.axis},
-                 {"samples", x.test.samples},
-                 {"mean_square", x.test.mean_square},
-                 {"lag1_autocorrelation", x.test.lag1_autocorrelation},
-                 {"ljung_box", x.test.ljung_box},
-                 {"lags", x.test.lags},
-                 {"p_value", x.test.p_value},
-                 {"coloured", x.coloured}});
-  }
-  j["whiteness"] = w;
+  j["whiteness"] = WhitenessJson(whiteness);
   return j;
+}
+
+std::string FormatTuning(const NoiseTuningResult& r) {
+  std::string table = fmt::format("{:<44} {:>11} {:>11}  {:<28} {:>7} {:>8}\n", "", "config",
+                                  "tuned", "unit", "factor", "1-sigma");
+  for (const TunedValue& v : r.values) {
+    if (v.kept) {
+      table += fmt::format("{:<44} {:>11.4g} {:>11}  {:<28} kept: the data do not inform it\n",
+                           v.name, v.config, "-", v.unit);
+      continue;
+    }
+    table += fmt::format("{:<44} {:>11.4g} {:>11.4g}  {:<28} {:>7.3f} {:>7.0f}%\n", v.name, v.config,
+                         v.tuned, v.unit, v.factor, 100.0 * v.relative_std);
+  }
+  table += fmt::format(
+      "log likelihood of the KF's {} GNSS innovations: {:.1f} with the configured noise, {:.1f} "
+      "tuned (gain {:.1f}; {} KF runs, {} likelihood evaluations, {:.2f} s)\n",
+      r.used_epochs, r.log_likelihood_config, r.log_likelihood_tuned,
+      r.log_likelihood_tuned - r.log_likelihood_config, r.outer_iterations, r.evaluations,
+      r.seconds);
+  for (const WhitenessReport& w : r.whiteness) {
+    table += fmt::format(
+        "innovations {}: mean square {:.2f} (1 = std fit), lag-1 autocorrelation {:.2f}, "
+        "Ljung-Box p = {:.2g}{}\n",
+        w.axis, w.test.mean_square, w.test.lag1_autocorrelation, w.test.p_value,
+        w.coloured ? "  COLOURED" : "");
+  }
+  if (!table.empty() && table.back() == '\n') table.pop_back();
+  return table;
+}
+
+void WarnAboutTuning(const NoiseTuningResult& r) {
+  Log& log = Log::Get();
+  if (std::any_of(r.whiteness.begin(), r.whiteness.end(),
+                  [](const WhitenessReport& w) { return w.coloured; })) {
+    log.Warn("the GNSS innovations are correlated in time (multipath, float solutions, an "
+             "unmodelled lever arm or time offset): white-noise std, even tuned, are then "
+             "optimistic between fixes; check the result with --holdout windows");
+  }
+  if (r.log_likelihood_tuned < r.log_likelihood_config) {
+    log.Warn("the tuned noise did not raise the KF's likelihood ({:.1f} -> {:.1f}): keep the "
+             "configured values", r.log_likelihood_config, r.log_likelihood_tuned);
+  }
+
 }
 
 int RunTuneCommand(const TuneArgs& args) {
@@ -300,39 +370,8 @@ int RunTuneCommand(const TuneArgs& args) {
            io::ToString(cfg.kind), ImuSpanOf(data).count, data.gnss.size());
   const NoiseTuningResult r = TuneNoise(data);
 
-  std::string table = fmt::format("{:<44} {:>11} {:>11}  {:<28} {:>7} {:>8}\n", "", "config",
-                                  "tuned", "unit", "factor", "1-sigma");
-  for (const TunedValue& v : r.values) {
-    if (v.kept) {
-      table += fmt::format("{:<44} {:>11.4g} {:>11}  {:<28} kept: the data do not inform it\n",
-                           v.name, v.config, "-", v.unit);
-      continue;
-    }
-    table += fmt::format("{:<44} {:>11.4g} {:>11.4g}  {:<28} {:>7.3f} {:>7.0f}%\n", v.name, v.config,
-                         v.tuned, v.unit, v.factor, 100.0 * v.relative_std);
-  }
-  log.Info("{}", table);
-  log.Info("log likelihood of the KF's {} GNSS innovations: {:.1f} with the configured noise, "
-           "{:.1f} tuned (gain {:.1f}; {} KF runs, {} likelihood evaluations, {:.2f} s)",
-           r.used_epochs, r.log_likelihood_config, r.log_likelihood_tuned,
-           r.log_likelihood_tuned - r.log_likelihood_config, r.outer_iterations, r.evaluations,
-           r.seconds);
-  for (const WhitenessReport& w : r.whiteness) {
-    log.Info("innovations {}: mean square {:.2f} (1 = std fit), lag-1 autocorrelation {:.2f}, "
-             "Ljung-Box p = {:.2g}{}",
-             w.axis, w.test.mean_square, w.test.lag1_autocorrelation, w.test.p_value,
-             w.coloured ? "  COLOURED" : "");
-  }
-  if (std::any_of(r.whiteness.begin(), r.whiteness.end(),
-                  [](const WhitenessReport& w) { return w.coloured; })) {
-    log.Warn("the GNSS innovations are correlated in time (multipath, float solutions, an "
-             "unmodelled lever arm or time offset): white-noise std, even tuned, are then "
-             "optimistic between fixes; check the result with --holdout windows");
-  }
-  if (r.log_likelihood_tuned < r.log_likelihood_config) {
-    log.Warn("the tuned noise did not raise the KF's likelihood ({:.1f} -> {:.1f}): keep the "
-             "configured values", r.log_likelihood_config, r.log_likelihood_tuned);
-  }
+  log.Info("{}", FormatTuning(r));
+  WarnAboutTuning(r);
 
   io::ProcessingConfig tuned = WithTunedNoise(cfg, r);
   tuned.paths.output_dir = fs::absolute(dir).lexically_normal().string();

@@ -47,9 +47,11 @@ class TuneCliTest : public CliTest {
                              (dir_ / "sim").string(), "--seed", "6"});
     EXPECT_EQ(s.exit_code, 0) << s;
     std::string cfg = ReadText(dir_ / "sim" / "config.yaml");
-    const size_t at = cfg.find("\ngnss:\n");
-    EXPECT_NE(at, std::string::npos);
-    cfg.insert(at + 7, gnss_extra);
+    // simulate writes the neutral factors: replace them.
+    const std::string neutral = "  std_scale_ned: [1, 1, 1]\n";
+    const size_t at = cfg.find(neutral);
+    EXPECT_NE(at, std::string::npos) << cfg;
+    if (at != std::string::npos) cfg.replace(at, neutral.size(), gnss_extra);
     const fs::path p = dir_ / "sim" / "config_wrong.yaml";
     WriteText(p, cfg);
     return p;
@@ -83,6 +85,31 @@ TEST_F(TuneCliTest, RecoversAGnssStdThreeTimesTooLargeAndWritesAUsableConfig) {
   const RunResult f = Run({"filter", (out / "config_tuned.yaml").string()});
   ASSERT_EQ(f.exit_code, 0) << f;
   EXPECT_TRUE(fs::exists(out / "kf.nav"));
+}
+
+// `gnss.std_scale_ned: auto` and `imu_noise.auto: true`: the same estimation inside filter,
+// before the KF runs; summary.json carries it.
+TEST_F(TuneCliTest, AutoNoiseInsideFilter) {
+  const fs::path cfg = SimulatedConfig("  std_scale_ned: auto\n");
+  std::string text = ReadText(cfg);
+  const size_t at = text.find("\nimu_noise:\n");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 12, "  auto: true\n");
+  WriteText(cfg, text);
+  const fs::path out = dir_ / "auto";
+  const RunResult r = Run({"filter", cfg.string(), "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_NE(r.out.find("noise estimated from the mission (imu_noise: auto, gnss.std_scale_ned: auto)"),
+            std::string::npos) << r;
+  const nlohmann::json s = ReadJson(out / "summary.json");
+  ASSERT_TRUE(s.contains("noise_tuning")) << s.dump(1);
+  const nlohmann::json& t = s["noise_tuning"];
+  EXPECT_GE(t["log_likelihood_tuned"].get<double>(), t["log_likelihood_config"].get<double>() - 0.5);
+  for (const nlohmann::json& v : t["values"]) {
+    const std::string name = v["name"];
+    if (name.rfind("GNSS std factor", 0) != 0) continue;
+    EXPECT_NEAR(v["tuned"].get<double>(), 1.0, 0.25) << name;  // the simulation's own std
+  }
 }
 
 TEST_F(TuneCliTest, BadRequestsExitWithTwo) {

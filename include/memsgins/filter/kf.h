@@ -145,6 +145,9 @@ struct GnssEpochStat {
   double t_s = 0.0;
   double nis = 0.0;  // 0 when no innovation was formed
   GnssStatus status = GnssStatus::kUsed;
+  // The innovation per axis N, E, D over its std, y_a / sqrt(S_aa) (zero when none was formed):
+  // white and of unit variance when the model fits (tune::TestWhiteness).
+  Eigen::Vector3f normalized = Eigen::Vector3f::Zero();
 };
 
 struct GnssStats {

@@ -246,6 +246,11 @@ struct ProcessingConfig {
   InitialStd initial_std;
   SensorErrorValues initial_sensor_errors;
   imu::ImuNoise noise;
+  // Estimate the noise from the mission before processing (pipeline/tune.h): the IMU noise
+  // (`imu_noise: auto`, or `imu_noise.auto: true`: noise is then the starting point) and the
+  // GNSS std factors (`gnss.std_scale_ned: auto`). memsgins configs only.
+  bool noise_auto = false;
+  bool gnss_std_auto = false;
   // Calibration values compensated before the INS: only the deterministic part (bias, scale
   // factor, misalignment, nonlinearity) is used. memsgins configs only.
   std::optional<imu::ImuErrorModel> calibration;

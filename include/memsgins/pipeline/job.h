@@ -63,6 +63,9 @@ struct JobData {
   // estimators use (DetectStillIntervals), and the time their detection took.
   std::vector<ins::StillInterval> still_intervals;
   double still_detection_s = 0.0;
+  // `imu_noise: auto` / `gnss.std_scale_ned: auto`: the estimation's result (pipeline/tune.h
+  // NoiseTuningResult::ToJson), already applied to config and to the fixes' std; null otherwise.
+  nlohmann::json noise_tuning;
 };
 
 // What --holdout asks for: windows given as text, or placed automatically.

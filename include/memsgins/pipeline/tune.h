@@ -41,6 +41,11 @@ struct WhitenessReport {
   bool coloured = false;  // p < 0.001 and lag-1 autocorrelation > 0.2
 };
 
+// The whiteness and scale test of each axis (N, E, D) of normalised innovations; coloured
+// when p < 0.001 and the lag-1 autocorrelation exceeds 0.2.
+std::vector<WhitenessReport> TestWhitenessPerAxis(const std::vector<Eigen::Vector3d>& normalized);
+nlohmann::json WhitenessJson(const std::vector<WhitenessReport>& reports);
+
 struct NoiseTuningResult {
   imu::ImuNoise noise;                  // tuned
   io::GnssInputSettings gnss_input;     // with the tuned std factors
@@ -58,7 +63,15 @@ struct NoiseTuningResult {
 // Runs the estimation on a prepared job (its IMU in memory or streamed). Land-vehicle updates
 // are left out of the likelihood (a note says so). Throws memsgins::Error when the job has no
 // GNSS update to learn from.
-NoiseTuningResult TuneNoise(const JobData& data);
+struct TuneScope {
+  bool imu = true;   // the IMU noise sources
+  bool gnss = true;  // the GNSS std factors
+};
+NoiseTuningResult TuneNoise(const JobData& data, const TuneScope& scope = {});
+
+// The table of a result for the terminal, and its warnings (coloured innovations, no gain).
+std::string FormatTuning(const NoiseTuningResult& r);
+void WarnAboutTuning(const NoiseTuningResult& r);
 
 // The configuration with the tuned noise and GNSS std factors in place.
 io::ProcessingConfig WithTunedNoise(io::ProcessingConfig config, const NoiseTuningResult& r);
