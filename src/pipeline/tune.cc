@@ -18,6 +18,7 @@ namespace {
 
 constexpr int kMaxRecordings = 4;         // KF runs: the first, re-linearisations, the check
 constexpr double kConvergedLogStep = 0.05;  // a multiplier moved by < 5 %: linearisation done
+constexpr double kMinTraceStepS = 0.1;     // covariance step of the recordings, at least
 constexpr double kUninformed = 0.5;         // 1-sigma of a std factor above 50 %: not informed
 
 // One forward KF run with the trace on (no RTS, output at the covariance steps only).
@@ -30,6 +31,10 @@ filter::InnovationTrace Record(const JobData& data, const imu::ImuNoise& noise,
   // No NIS gate: a gate truncates the innovations' distribution, and the likelihood of the
   // remaining ones would pull the std down (and gate more at the next recording).
   opt.gating_probability = 0.0;
+  // The trace propagates each noise source's covariance at every step: at least 0.1 s apart
+  // (a KF-GINS configuration steps at every IMU sample, 20 times the cost at 200 Hz, for a
+  // likelihood that differs in the fourth digit).
+  opt.covariance_interval_s = std::max(opt.covariance_interval_s, kMinTraceStepS);
   filter::InnovationTrace trace;
   opt.trace = &trace;
   const std::unique_ptr<imu::ImuSource> imu = OpenImu(data);
