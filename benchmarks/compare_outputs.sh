@@ -8,9 +8,11 @@
 #   car      data/scenarios/car_industrial.yaml (simulated once) with --vehicle car
 #   kfgins   data/examples/kf-gins.yaml on the demo data (its paths pointed at OUT/demo)
 #   obgins   an OB_GINS file on the demo data (written into OUT/configs: Huber GNSS loss)
-# Every file of the two output folders is compared byte for byte, except comparison.json and
-# summary.json, compared without their timing and memory fields (seconds, total_seconds,
-# stages, *_time_s, peak memory). Prints one line per case and exits 1 on any difference.
+# Every file of the two output folders is compared byte for byte, except the JSON files
+# (comparison.json), compared without their timing and memory fields (seconds,
+# total_seconds, stages, the smoother's preintegration_s / solve_s / covariance_s / output_s,
+# the still detection's detection_s, peak memory), and report.md, without its tables'
+# "time [s]" column. Prints one line per case and exits 1 on any difference.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -lt 2 ]; then
@@ -74,27 +76,45 @@ def files(root):
             out.add(os.path.relpath(os.path.join(d, f), root))
     return out
 
-TIMING = {"seconds", "total_seconds", "stages", "peak_rss_mb", "peak_rss_kb", "peak_memory_mb",
-          "max_rss_mb", "max_rss_kb"}
+# Run times and memory: the only fields that may differ between two runs of one binary.
+TIMING = {"seconds", "total_seconds", "stages", "preintegration_s", "solve_s", "covariance_s",
+          "output_s", "detection_s"}
 
 def strip(x):
     if isinstance(x, dict):
         return {k: strip(v) for k, v in x.items()
-                if k not in TIMING and not k.endswith("time_s") and "peak" not in k}
+                if k not in TIMING and "peak" not in k and "rss" not in k and "memory" not in k}
     if isinstance(x, list):
         return [strip(v) for v in x]
     return x
+
+def without_times(text):
+    # The report's tables less their "time [s]" column.
+    out, col = [], None
+    for line in text.splitlines():
+        cells = line.split("|")
+        if not line.startswith("|"):
+            col = None
+        elif col is None:
+            col = next((i for i, c in enumerate(cells) if "time [s]" in c), -1)
+        elif col >= 0 and col < len(cells):
+            cells[col] = ""
+        out.append("|".join(cells))
+    return out
+
+def same_file(pa, pb, f):
+    if f.endswith(".json"):
+        return strip(json.load(open(pa))) == strip(json.load(open(pb)))
+    if f.endswith("report.md"):
+        return without_times(open(pa).read()) == without_times(open(pb).read())
+    return open(pa, "rb").read() == open(pb, "rb").read()
 
 fa, fb = files(a), files(b)
 diff = sorted(fa ^ fb)
 same = 0
 for f in sorted(fa & fb):
     pa, pb = os.path.join(a, f), os.path.join(b, f)
-    if f.endswith(".json"):
-        equal = strip(json.load(open(pa))) == strip(json.load(open(pb)))
-    else:
-        equal = open(pa, "rb").read() == open(pb, "rb").read()
-    if equal:
+    if same_file(pa, pb, f):
         same += 1
     else:
         diff.append(f)
