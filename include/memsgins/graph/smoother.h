@@ -115,6 +115,8 @@ struct VehicleConstraints {
 };
 
 struct SmoothedState;
+// ceres::Solver::Options, defined in smoother_problem.h (kept out of this header).
+struct CeresSolverOptions;
 
 struct SmootherOptions {
   // Node placement.
@@ -148,6 +150,9 @@ struct SmootherOptions {
   double parameter_tolerance = 1e-14;  // relative to |x|, and ECEF positions are ~6.4e6 m
   int num_threads = 1;
   bool verbose = false;  // Ceres progress to stdout
+  // Called with the Ceres solver options once the above (and the progress callback) are set,
+  // before the first solve: overrides any of them (e.g. the linear solver); empty = none.
+  std::function<void(CeresSolverOptions*)> configure_solver;
   // Called with a stage name ("preintegration", "solver") and its fraction done (the solver's:
   // iterations over max_iterations); empty = none.
   std::function<void(const std::string& stage, double fraction)> progress;
