@@ -15,6 +15,15 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
+const char* ToString(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::kConverged: return "converged";
+    case SolverStatus::kNotConverged: return "not converged";
+    case SolverStatus::kFailed: return "failed";
+  }
+  return "?";
+}
+
 // The factors go in this order (smoother_problem.h): the IMU and bias chain, GNSS, the
 // prior, the vehicle factors at and between the nodes, the vehicle parameters' priors.
 SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options) {
@@ -30,7 +39,9 @@ SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options
   problem.Marginals();
   SmootherResult result = problem.TakeResult();
   const Clock::time_point t_out = Clock::now();
-  if (options.dense_output) DenseOutput(problem.source(), options, result.nodes, &result.dense);
+  if (options.dense_output && result.status != SolverStatus::kFailed) {
+    DenseOutput(problem.source(), options, result.nodes, &result.dense);
+  }
   result.output_time_s = Seconds(t_out, Clock::now());
   result.total_time_s = Seconds(t_begin, Clock::now());
   return result;

@@ -695,13 +695,18 @@ void SmootherProblem::Solve() {
     result_.iterations += static_cast<int>(summary.iterations.size()) - 1;
     ++result_.solves;
     if (!summary.IsSolutionUsable()) {
-      throw Error("smoother: Ceres failed: " + summary.message);
+      result_.status = SolverStatus::kFailed;
+      result_.failure = "Ceres failed: " + summary.message;
+    } else if (!std::isfinite(summary.initial_cost) || !std::isfinite(summary.final_cost)) {
+      result_.status = SolverStatus::kFailed;
+      result_.failure = "the cost is not finite (initial " + std::to_string(summary.initial_cost) +
+                        ", final " + std::to_string(summary.final_cost) +
+                        "): a GNSS std or a noise figure near zero, or a non-finite initial guess";
     }
-    if (!std::isfinite(summary.initial_cost) || !std::isfinite(summary.final_cost)) {
-      throw Error("smoother: the cost is not finite (initial " +
-                  std::to_string(summary.initial_cost) + ", final " +
-                  std::to_string(summary.final_cost) +
-                  "): a GNSS std or a noise figure near zero, or a non-finite initial guess");
+    if (!result_.failure.empty()) {
+      result_.solver_report = summary.BriefReport();
+      result_.solve_time_s = Seconds(t_solve, Clock::now());
+      return;
     }
     if (round >= options_.max_repropagation_rounds) break;
     const int moved = Repreintegrate();
@@ -710,6 +715,7 @@ void SmootherProblem::Solve() {
   }
   result_.final_cost = summary.final_cost;
   result_.converged = summary.termination_type == ceres::CONVERGENCE;
+  result_.status = result_.converged ? SolverStatus::kConverged : SolverStatus::kNotConverged;
   result_.solver_report = summary.BriefReport();
   result_.solve_time_s = Seconds(t_solve, Clock::now());
 }
@@ -759,6 +765,7 @@ int SmootherProblem::Repreintegrate() {
 }
 
 void SmootherProblem::Marginals() {
+  if (result_.status == SolverStatus::kFailed) return;  // nothing usable to marginalise
   const Clock::time_point t_cov = Clock::now();
   const size_t n = num_nodes();
   result_.nodes.resize(n);

@@ -269,11 +269,10 @@ int RunSmoothCommand(const SmoothArgs& args) {
       if (keep || NearHoldout(data, s.t_s)) kept.push_back(s);
     };
   }
-  std::optional<Solution> fg_or_none;
-  try {
-    fg_or_none = RunSmoother(data, InitialGuessFor(cfg, f), on_epoch);
+  std::optional<Solution> fg_or_none = RunSmoother(data, InitialGuessFor(cfg, f), on_epoch);
+  if (!fg_or_none->Failed()) {
     if (nav) nav->Commit();
-  } catch (const Error& e) {
+  } else {
     nav.reset();  // nothing of a half-written fg.nav is left
     // Keep what the forward pass gives: write the KF (and RTS) result, say what to try.
     WriteSolution(f.kf, dir, data);
@@ -281,9 +280,9 @@ int RunSmoothCommand(const SmoothArgs& args) {
     log.Warn("the smoother failed ({}); the {} result{} written to {} instead{}. Try "
               "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger "
               "initial attitude std.",
-              e.what(), f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir,
+              fg_or_none->failure, f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir,
               streamed ? " (at the KF's covariance steps: the IMU was streamed)" : "");
-    return 3;
+    return kExitSmootherFailed;
   }
   Solution& fg = *fg_or_none;
   if (streamed) fg.trajectory = std::move(kept);

@@ -127,12 +127,13 @@ int RunCompareCommand(const CompareArgs& args) {
       cfg.smoother.init_from == io::SmootherInit::kRts ? *f.rts : f.kf;
   std::optional<Solution> fg;
   std::string fg_failure;
-  try {
-    fg = RunSmoother(data, guess);
+  Solution smoothed = RunSmoother(data, guess);
+  if (!smoothed.Failed()) {
+    fg = std::move(smoothed);
     WriteSolution(*fg, dir, data);
-  } catch (const Error& e) {
+  } else {
     // The KF and RTS results are already written: report and carry on with them.
-    fg_failure = e.what();
+    fg_failure = smoothed.failure;
     log.Warn("the smoother failed ({}); the KF and RTS results are written. Try "
              "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger initial "
              "attitude std.", fg_failure);

@@ -61,7 +61,9 @@ nlohmann::json RunOne(const sim::Scenario& scenario, std::uint64_t seed, bool sm
   std::vector<Solution> sols = {f.kf, *f.rts};
   if (smoother) {
     const Solution& guess = cfg.smoother.init_from == io::SmootherInit::kRts ? *f.rts : f.kf;
-    sols.push_back(RunSmoother(data, guess));
+    Solution fg = RunSmoother(data, guess);
+    if (fg.Failed()) throw Error("seed " + std::to_string(seed) + ": the smoother failed: " + fg.failure);
+    sols.push_back(std::move(fg));
   }
   nlohmann::json j;
   j["seed"] = seed;

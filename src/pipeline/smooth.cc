@@ -115,6 +115,13 @@ Solution RunSmoother(const JobData& data, const Solution& guess,
   Solution s;
   s.name = "fg";
   s.seconds = r.total_time_s;
+  if (r.status == graph::SolverStatus::kFailed) {
+    s.failure = r.failure;
+    s.diagnostics["solver"] = {{"status", graph::ToString(r.status)},
+                               {"failure", r.failure},
+                               {"report", r.solver_report}};
+    return s;
+  }
   s.trajectory.reserve(r.dense.size());
   for (const graph::SmoothedState& d : r.dense) s.trajectory.push_back(d.state);
   // Std and sensor records at the nodes.
@@ -136,7 +143,8 @@ Solution RunSmoother(const JobData& data, const Solution& guess,
     s.std.push_back(eval::EpochStd{sr.t_s, sr.position_ned_m, sr.velocity_ned_mps,
                                    sr.attitude_ned_rad});
   }
-  s.diagnostics["solver"] = {{"converged", r.converged},
+  s.diagnostics["solver"] = {{"status", graph::ToString(r.status)},
+                             {"converged", r.converged},
                              {"iterations", r.iterations},
                              {"solves", r.solves},
                              {"repropagated_intervals", r.repropagated_intervals},

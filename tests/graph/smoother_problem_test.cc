@@ -171,6 +171,27 @@ TEST(SmootherProblem, SolverOptionsKeepTheDefaultsAndCanBeOverridden) {
   EXPECT_EQ(problem.result().solves, 1);
   EXPECT_EQ(problem.result().iterations, 1);
   EXPECT_FALSE(problem.result().converged);
+  EXPECT_EQ(problem.result().status, SolverStatus::kNotConverged);
+}
+
+// A solve that cannot run (here an invalid solver option) is a status with its reason, not
+// an exception; Smooth() then returns no nodes and no dense output.
+TEST(SmootherProblem, AFailedSolveIsAStatus) {
+  const SmootherInput in = MakeInput();
+  SmootherOptions opt;
+  opt.configure_solver = [](CeresSolverOptions* o) { o->max_num_iterations = -1; };
+  SmootherResult r;
+  ASSERT_NO_THROW(r = Smooth(in, opt));
+  EXPECT_EQ(r.status, SolverStatus::kFailed);
+  EXPECT_NE(r.failure.find("Ceres failed"), std::string::npos) << r.failure;
+  EXPECT_TRUE(r.nodes.empty());
+  EXPECT_TRUE(r.dense.empty());
+  EXPECT_FALSE(r.converged);
+  // The same input solves with the default options.
+  const SmootherResult ok = Smooth(in, SmootherOptions());
+  EXPECT_EQ(ok.status, SolverStatus::kConverged);
+  EXPECT_TRUE(ok.failure.empty());
+  EXPECT_FALSE(ok.nodes.empty());
 }
 
 }  // namespace

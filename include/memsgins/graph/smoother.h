@@ -217,10 +217,22 @@ struct SmoothedState {
   Vec3 accel_bias_std = Vec3::Constant(kNaN);
 };
 
+// The outcome of the solve. Bad input and misuse throw memsgins::Error before any solve; a
+// solve that fails numerically is a status, not an exception.
+enum class SolverStatus {
+  kConverged,     // Ceres reported CONVERGENCE in the last solve
+  kNotConverged,  // stopped at the iteration limit: a usable solution, not the optimum
+  kFailed,        // no usable solution (Ceres failed, or the cost is not finite): `failure`
+                  // says why; nodes and dense output are empty
+};
+const char* ToString(SolverStatus status);
+
 struct SmootherResult {
   std::vector<SmoothedState> nodes;  // the optimised nodes
   std::vector<SmoothedState> dense;  // at the IMU record times in [first node, last node]
-  bool converged = false;            // Ceres reported CONVERGENCE in the last solve
+  SolverStatus status = SolverStatus::kFailed;
+  std::string failure;               // why, when status is kFailed
+  bool converged = false;            // status == kConverged
   int iterations = 0;                // LM iterations, summed over solves
   int solves = 0;                    // 1 + re-preintegration rounds that re-solved
   int repropagated_intervals = 0;    // intervals integrated again (summed)
@@ -251,7 +263,9 @@ struct SmootherResult {
 };
 
 // Throws memsgins::Error on unusable input (fewer than 2 IMU records, non-increasing or
-// non-finite IMU records (found while reading), empty or non-overlapping initial guess, non-positive ARW/VRW or GNSS std, ...).
+// non-finite IMU records (found while reading), empty or non-overlapping initial guess,
+// non-positive ARW/VRW or GNSS std, ...); a numerical failure of the solve is
+// SmootherResult::status kFailed.
 SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options = {});
 
 }  // namespace memsgins::graph

@@ -131,6 +131,10 @@ struct Solution {
   std::vector<io::StateStdRecord> std_records;
   std::vector<io::ImuErrorRecord> sensor_records;
   double seconds = 0.0;                      // wall time of this estimator
+  // Non-empty when the estimator failed numerically (the smoother's SolverStatus::kFailed):
+  // why. The solution is then empty and must not be written or scored.
+  std::string failure;
+  bool Failed() const { return !failure.empty(); }
   // Estimator-specific statistics; with land-vehicle constraints diagnostics["vehicle"] holds
   // the update / factor counts and the estimated mounting angles [deg] and odometer scale.
   nlohmann::json diagnostics = nlohmann::json::object();
@@ -183,6 +187,11 @@ FilterOutputs RunFilter(const JobData& data, bool rts);
 // empty (a writer streaming it to disk); std and sensor records are at the nodes either way.
 Solution RunSmoother(const JobData& data, const Solution& initial_guess,
                      const std::function<void(const ins::NavState&)>& on_epoch = {});
+
+// Exit codes of the commands (README "Using memsgins"): 0 done; 1 a command-line usage
+// error (CLI11); 2 bad input or misuse (memsgins::Error); 3 an internal error; 4 the
+// smoother failed numerically and the KF (and RTS) results were written in its place.
+constexpr int kExitSmootherFailed = 4;
 
 // Writes a JSON document atomically.
 void WriteJson(const std::string& path, const nlohmann::json& doc);
