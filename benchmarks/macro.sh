@@ -312,7 +312,7 @@ if [[ -n "$results" ]]; then
     echo
     echo "Machine: $(lscpu | awk -F: '/^Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores," \
          "$(awk '/^MemTotal:/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo) RAM;" \
-         "$(. /etc/os-release && echo "$PRETTY_NAME"); binary $bin."
+         "$(. /etc/os-release && echo "$PRETTY_NAME"); binary ${bin#"$repo"/}."
     echo "Command: \`$command_line\` (missions ${missions[*]}; steps $steps; timeout ${timeout_s} s; limit ${max_mem_mib} MiB)."
     echo "Wall and CPU time and peak RSS from $([[ $have_gnu_time -eq 1 ]] && echo "GNU time (/usr/bin/time -f '%e %U %S %M')" || echo "bash time and polled VmHWM");"
     echo "the load average is the machine's 1-min figure before and after each command."

@@ -1,6 +1,6 @@
 # memsgins configuration for a real recording: rtklibexplorer's "walk_0827" (a handheld
 # low-cost MEMS IMU and an RTK receiver carried while walking in tight turns in a backyard,
-# 134 s). The data stay in /work/shared/data/rtklibexplorer_walk_0827 (BSD 3-Clause, see the
+# 134 s). The data stay in ../shared/data/rtklibexplorer_walk_0827 beside the checkout (BSD 3-Clause, see the
 # LICENSE there); paths are relative to this file: data/real/ -> ../../../shared/data/...
 #
 # Time scale of the IMU's time column (established from the data):
