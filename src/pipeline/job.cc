@@ -822,7 +822,9 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
     g["whiteness"] = WhitenessJson(w);
     std::string coloured, scale;
     for (const WhitenessReport& x : w) {
-      if (x.coloured) {
+      // Correlated innovations well inside their std (mean square < 0.5: the GNSS std
+      // generous) leave the estimator conservative; warn only where they make it optimistic.
+      if (x.coloured && x.test.mean_square >= 0.5) {
         coloured += fmt::format("{}{} (lag-1 autocorrelation {:.2f})", coloured.empty() ? "" : ", ",
                                 x.axis, x.test.lag1_autocorrelation);
       }
