@@ -59,8 +59,11 @@ std::string HoldoutCells(const std::optional<eval::HoldoutScore>& h) {
 std::string FormatTable(const std::vector<const Solution*>& sols,
                         const std::vector<std::optional<Score>>& scores,
                         const std::vector<std::optional<eval::HoldoutScore>>& holdout) {
-  const bool with_holdout = std::any_of(holdout.begin(), holdout.end(),
-                                        [](const auto& h) { return h.has_value(); });
+  // The holdout columns only where some fix was withheld (imposed outages of a simulation
+  // hold none).
+  const bool with_holdout = std::any_of(holdout.begin(), holdout.end(), [](const auto& h) {
+    return h.has_value() && h->epochs > 0;
+  });
   std::string t;
   auto out = std::back_inserter(t);
   fmt::format_to(out, "{:<6} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>11} {:>8}", "", "pos RMS",

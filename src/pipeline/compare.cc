@@ -219,8 +219,15 @@ int RunCompareCommand(const CompareArgs& args) {
                     "withheld fixes with +-1 and +-3 sigma",
                     w + 1, win.start_s, win.end_s, data.holdout_source[w]);
     if (!r.ok && r.message == "no withheld fixes in the window") {
-      log.Warn("holdout window {:.2f} - {:.2f}: no withheld GNSS fix inside it, nothing to score",
-               win.start_s, win.end_s);
+      // An imposed outage on data that never had fixes there (a simulation drops them) is
+      // normal; a --holdout window without fixes is worth saying.
+      if (data.holdout_source[w] == "holdout") {
+        log.Warn("holdout window {:.2f} - {:.2f}: no withheld GNSS fix inside it, nothing to "
+                 "score", win.start_s, win.end_s);
+      } else {
+        log.Detail("gnss.outages window {:.2f} - {:.2f}: no GNSS fix in the data there, nothing "
+                   "to score", win.start_s, win.end_s);
+      }
       continue;
     }
     fig(caption, r);

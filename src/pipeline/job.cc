@@ -335,7 +335,7 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
                             "use ({} withheld): expected windows that leave fixes outside them",
                             d.withheld.size()));
   }
-  if (!d.holdout.empty()) {
+  if (!d.holdout.empty() && !d.withheld.empty()) {
     double withheld_s = 0.0;
     for (const eval::TimeWindow& w : d.holdout) withheld_s += w.end_s - w.start_s;
     log.Info("holdout: {} window{}, {:.1f} s in all, {} GNSS fixes withheld as the reference",
