@@ -284,7 +284,7 @@ int RunCompareCommand(const CompareArgs& args) {
   md += "\nOutage drift: the RMS over the GNSS outages of the maximum horizontal error inside "
         "each outage. NEES: average normalised error squared of position and attitude (3 dof "
         "each; 3 is consistent).\n\n";
-  if (!data.holdout.empty()) md += MarkdownHoldout(data, sols, holdout);
+  if (!data.withheld.empty()) md += MarkdownHoldout(data, sols, holdout);
   for (const auto& [caption, r] : figs) {
     if (r.ok) md += fmt::format("## {}\n\n![{}]({})\n\n", caption, caption, fs::path(r.path).filename().string());
   }
