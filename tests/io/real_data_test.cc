@@ -1,5 +1,6 @@
 // The real recording rtklibexplorer walk_0827 (handheld low-cost IMU and RTK, 134 s), read
-// through data/real/walk_0827.yaml from ../shared/data beside the checkout (skipped when the folder is absent):
+// through data/real/walk_0827.yaml from ../shared/data beside the checkout (skipped when the
+// folder is absent):
 // record counts, the time scale of the IMU column and the mounting rotation as the data show
 // them.
 #include <gmock/gmock.h>
