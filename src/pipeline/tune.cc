@@ -56,8 +56,6 @@ imu::ImuNoise Apply(imu::ImuNoise n, const tune::NoiseMultipliers& m) {
   return n;
 }
 
-int ClassOf(int quality) { return quality >= 0 && quality < tune::kNumQualityClasses ? quality : 0; }
-
 const char* kAxisName[3] = {"north", "east", "down"};
 
 // The tuned values in the configuration's units, for the table and tune.json.
@@ -192,7 +190,7 @@ NoiseTuningResult TuneNoise(const JobData& data, const TuneScope& scope) {
     if (rec == 0) {
       r.log_likelihood_config = trace.log_likelihood;
       for (const filter::TraceEpoch& e : trace.epochs) {
-        if (e.used) classes[static_cast<size_t>(ClassOf(e.quality))] = true;
+        if (e.used) classes[static_cast<size_t>(tune::QualityClass(e.quality))] = true;
       }
     }
     const double previous = r.log_likelihood_tuned;
@@ -253,7 +251,7 @@ NoiseTuningResult TuneNoise(const JobData& data, const TuneScope& scope) {
     }
     for (ins::GnssSample& g : gnss) {
       g.std_ned_m = g.std_ned_m.cwiseProduct(
-          est.multipliers.gnss_variance[static_cast<size_t>(ClassOf(g.quality))].cwiseSqrt());
+          est.multipliers.gnss_variance[static_cast<size_t>(tune::QualityClass(g.quality))].cwiseSqrt());
     }
     if (largest_step < kConvergedLogStep) {
       // Converged: one more recording gives the KF's likelihood at the estimate.

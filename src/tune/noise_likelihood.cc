@@ -41,7 +41,7 @@ LikelihoodEvaluation Evaluate(const filter::InnovationTrace& trace, const NoiseM
     P = Pm;
     if (!e.used) continue;
     const Eigen::Matrix<double, 3, N> H = e.h;
-    const int c = e.quality >= 0 && e.quality < kNumQualityClasses ? e.quality : 0;
+    const int c = QualityClass(e.quality);
     const Eigen::Vector3d r =
         e.std_ned_m.cwiseAbs2().cwiseProduct(m.gnss_variance[static_cast<size_t>(c)]);
     const Eigen::Vector3d nu = e.y - H * x;
@@ -179,8 +179,7 @@ std::vector<FreeParameter> FreeParameters(const filter::InnovationTrace& trace) 
       if (e.q[static_cast<size_t>(g)].size() > 0) has_q[static_cast<size_t>(g)] = true;
     }
     if (e.used) {
-      has_class[static_cast<size_t>(
-          e.quality >= 0 && e.quality < kNumQualityClasses ? e.quality : 0)] = true;
+      has_class[static_cast<size_t>(QualityClass(e.quality))] = true;
     }
   }
   std::vector<FreeParameter> out;

@@ -33,6 +33,10 @@
 namespace memsgins::tune {
 
 constexpr int kNumQualityClasses = 7;  // 0 = unknown, RTKLIB Q 1..6
+// The class of a fix's quality flag: Q 1..6 as they are, anything else 0 (unknown).
+inline int QualityClass(int quality) {
+  return quality >= 0 && quality < kNumQualityClasses ? quality : 0;
+}
 
 struct NoiseMultipliers {
   // On the process-noise densities per source (filter::NoiseSource).
