@@ -1,17 +1,13 @@
 #include "memsgins/graph/smoother.h"
 
-#include <chrono>
-
 #include "memsgins/graph/smoother_problem.h"
+#include "smoother_internal.h"
 
 namespace memsgins::graph {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
+using internal::Clock;
+using internal::Seconds;
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -25,6 +26,12 @@ using math::Vec3;
 constexpr double kSameTimeS = 1e-9;
 // A node time this close to an IMU record time is moved onto it (avoids a needless split).
 constexpr double kSnapS = 1e-6;
+
+using Clock = std::chrono::steady_clock;
+// Wall seconds from a to b (the stage times of SmootherResult).
+inline double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 inline std::string Num(double x) {
   char buf[32];

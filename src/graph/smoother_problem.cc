@@ -22,20 +22,17 @@
 namespace memsgins::graph {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
 using internal::kSameTimeS;
 using internal::kSnapS;
 using internal::NodeCandidate;
 using internal::Num;
 using internal::RemoveBias;
+using internal::Seconds;
 using internal::WalkNodes;
 using math::Quat;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
 
 struct EcefState {
   Vec3 p_e;

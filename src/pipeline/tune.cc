@@ -232,10 +232,7 @@ NoiseTuningResult TuneNoise(const JobData& data, const TuneScope& scope) {
       // The uncertainty of the last linearisation, the multipliers compounded.
       for (tune::ParameterEstimate& e : last.estimates) {
         for (const tune::ParameterEstimate& f : est.estimates) {
-          if (f.parameter.gnss == e.parameter.gnss && f.parameter.source == e.parameter.source &&
-              f.parameter.quality == e.parameter.quality && f.parameter.axis == e.parameter.axis) {
-            e.log_std = f.log_std;
-          }
+          if (f.parameter == e.parameter) e.log_std = f.log_std;
         }
       }
     }
