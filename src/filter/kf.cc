@@ -23,44 +23,20 @@ double CoincidenceTolerance(double dt_s) { return std::max(1e-6, 1e-3 * dt_s); }
 
 bool InOutage(const std::vector<OutageWindow>& windows, double t) {
   for (const OutageWindow& w : windows) {
-    if (t >= w.start_s && t <= w.end_s) return true;
+    if (w.Contains(t)) return true;
   }
   return false;
 }
 
-bool PositiveFinite(double x) { return x > 0.0 && std::isfinite(x); }
-bool NonNegativeFinite(double x) { return x >= 0.0 && std::isfinite(x); }
-
 void CheckVehicleOptions(const VehicleOptions& v) {
-  const std::string what = "KF vehicle options: ";
-  if (!NonNegativeFinite(v.still_margin_s)) throw Error(what + "still_margin_s must be >= 0");
+  const std::string what = "KF vehicle options";
+  ins::ValidateVehicleModel(v, what);
   for (size_t i = 0; i < v.still_intervals.size(); ++i) {
     const ins::StillInterval& w = v.still_intervals[i];
     if (!std::isfinite(w.t_start_s) || !std::isfinite(w.t_end_s) || w.t_end_s < w.t_start_s ||
         (i > 0 && w.t_start_s < v.still_intervals[i - 1].t_start_s)) {
-      throw Error(what + "still intervals must be finite, start <= end, sorted by time");
+      throw Error(what + ": still intervals must be finite, start <= end, sorted by time");
     }
-  }
-  const double stds[] = {v.zero_velocity_std_mps, v.zero_angular_rate_std_rad_per_s,
-                         v.nhc_lateral_std_mps,   v.nhc_vertical_std_mps,
-                         v.odometer_std_mps,      v.mounting_pitch_std_rad,
-                         v.mounting_yaw_std_rad};
-  for (double x : stds) {
-    if (!PositiveFinite(x)) throw Error(what + "every measurement and prior std must be > 0");
-  }
-  const double nonneg[] = {v.still_update_interval_s, v.nhc_interval_s, v.odometer_interval_s,
-                           v.odometer_scale_std, v.odometer_scale_rw};
-  for (double x : nonneg) {
-    if (!NonNegativeFinite(x)) throw Error(what + "intervals and scale std must be >= 0");
-  }
-  if (!std::isfinite(v.odometer_scale) || v.odometer_scale <= -1.0) {
-    throw Error(what + "odometer_scale must be finite and > -1");
-  }
-  if (!Finite(v.mounting_rpy_rad) || !Finite(v.lever_arm_b)) {
-    throw Error(what + "mounting angles and lever arm must be finite");
-  }
-  if (std::abs(v.mounting_rpy_rad.y()) > 1.2) {
-    throw Error(what + "mounting pitch beyond +-69 deg (the Euler angles are near singular)");
   }
 }
 
@@ -138,7 +114,7 @@ class ForwardFilter {
     Initialise(init, noise);
     if (options.trace != nullptr) {
       const VehicleOptions& v = options.vehicle;
-      if (v.zero_velocity || v.zero_angular_rate || v.non_holonomic || v.odometer) {
+      if (v.Any()) {
         throw Error("KF: the innovation trace holds GNSS updates only; switch the land-vehicle "
                     "updates off");
       }
@@ -339,15 +315,15 @@ void ForwardFilter<N>::Initialise(const KfInit& init, const imu::ImuNoise& noise
   }
   const VehicleOptions& veh = opt_.vehicle;
   sens_.mounting_rpy_rad = veh.mounting_rpy_rad;
-  sens_.odometer_scale = veh.odometer_scale;
+  sens_.odometer_scale = veh.odometer.scale;
   if constexpr (N >= kVehicleStates) {
-    if (veh.estimate_mounting) {
-      var0(kMountPitch) = veh.mounting_pitch_std_rad * veh.mounting_pitch_std_rad;
-      var0(kMountYaw) = veh.mounting_yaw_std_rad * veh.mounting_yaw_std_rad;
+    if (veh.MountingObserved()) {
+      var0(kMountPitch) = veh.mounting_std_rad.y() * veh.mounting_std_rad.y();
+      var0(kMountYaw) = veh.mounting_std_rad.z() * veh.mounting_std_rad.z();
     }
-    if (veh.odometer && veh.odometer_scale_std > 0.0) {
-      var0(kOdoScale) = veh.odometer_scale_std * veh.odometer_scale_std;
-      noise_.odometer_scale = veh.odometer_scale_rw * veh.odometer_scale_rw;
+    if (veh.odometer.EstimateScale()) {
+      var0(kOdoScale) = veh.odometer.scale_std * veh.odometer.scale_std;
+      noise_.odometer_scale = veh.odometer.scale_rw * veh.odometer.scale_rw;
       q_diag(kOdoScale) = noise_.odometer_scale;
     }
     acc_ = CovarianceAccumulator<N>(noise_, opt_.discretization, opt_.strapdown);
@@ -656,7 +632,7 @@ void ForwardFilter<N>::ProcessVehicle(double wheel_speed_mps) {
                          t - last_still_update_ >= v.still_update_interval_s - tol;
   const bool moving_ok = !(still && v.zero_velocity);
   const bool nhc_due = v.non_holonomic && moving_ok && t - last_nhc_ >= v.nhc_interval_s - tol;
-  const bool odo_due = v.odometer && moving_ok && t - last_odo_ >= v.odometer_interval_s - tol;
+  const bool odo_due = v.odometer.use && moving_ok && t - last_odo_ >= v.odometer.interval_s - tol;
   if (!still_due && !nhc_due && !odo_due) return;
   CloseStep();
   VehicleStats& vs = result_.vehicle;
@@ -689,7 +665,7 @@ void ForwardFilter<N>::ProcessVehicle(double wheel_speed_mps) {
     if (nhc_due) {
       last_nhc_ = t;
       const ConstraintVelocity c = VehicleFrameVelocity(R_nb_, nav_.v_n, omega_eb_b, omega_ie_n,
-                                                        v.lever_arm_b, sens_.mounting_rpy_rad);
+                                                        v.constraint_point_b_m, sens_.mounting_rpy_rad);
       const Eigen::Matrix<double, 2, N> H = NonHolonomicJacobian<N>(c);
       const Eigen::Vector2d y = -c.v_v.tail<2>();
       const Eigen::Matrix2d R = Eigen::Vector2d(v.nhc_lateral_std_mps * v.nhc_lateral_std_mps,
@@ -702,12 +678,12 @@ void ForwardFilter<N>::ProcessVehicle(double wheel_speed_mps) {
       // After the NHC feedback: the state has moved.
       const Vec3 omega_eb = omega_raw - sens_.gyro_bias - R_nb_.transpose() * omega_ie_n;
       const ConstraintVelocity c = VehicleFrameVelocity(R_nb_, nav_.v_n, omega_eb, omega_ie_n,
-                                                        v.lever_arm_b, sens_.mounting_rpy_rad);
+                                                        v.constraint_point_b_m, sens_.mounting_rpy_rad);
       const Eigen::Matrix<double, 1, N> H = OdometerJacobian<N>(c, wheel_speed_mps);
       Eigen::Matrix<double, 1, 1> y;
       y(0) = (1.0 + sens_.odometer_scale) * wheel_speed_mps - c.v_v.x();
       Eigen::Matrix<double, 1, 1> R;
-      R(0, 0) = v.odometer_std_mps * v.odometer_std_mps;
+      R(0, 0) = v.odometer.std_mps * v.odometer.std_mps;
       VehicleUpdate<1>(H, y, R, &vs.odometer, &nis_vehicle_[3]);
     }
   }

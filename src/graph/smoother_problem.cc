@@ -96,7 +96,7 @@ void ValidateInput(const SmootherInput& in, const SmootherOptions& opt,
   // The records themselves are checked as they are read (RecordWalker).
   if (source.Span().count < 2) throw Error("smoother: needs at least 2 IMU records");
   const VehicleConstraints& v = opt.vehicle;
-  if ((v.zero_velocity || v.zero_angular_rate || v.non_holonomic || v.odometer) &&
+  if (v.Any() &&
       source.Series() == nullptr) {
     throw Error("smoother: vehicle constraints need the IMU records in memory");
   }
@@ -120,27 +120,11 @@ void ValidateInput(const SmootherInput& in, const SmootherOptions& opt,
   if (!(opt.min_gyro_bias_rw > 0.0) || !(opt.min_accel_bias_rw > 0.0)) {
     throw Error("smoother: the bias random-walk floors must be positive");
   }
-  if (opt.gnss_loss != RobustLoss::kNone && !(opt.gnss_loss_scale > 0.0)) {
-    throw Error("smoother: gnss_loss_scale must be positive");
-  }
+  ins::ValidateRobustKernel(opt.gnss_loss, "smoother: GNSS loss");
   const VehicleConstraints& vc = opt.vehicle;
-  auto positive = [](double x) { return x > 0.0 && std::isfinite(x); };
-  if ((vc.zero_velocity && !positive(vc.zero_velocity_std_mps)) ||
-      (vc.zero_angular_rate && !positive(vc.zero_angular_rate_std_rad_per_s)) ||
-      (vc.non_holonomic &&
-       !(positive(vc.nhc_lateral_std_mps) && positive(vc.nhc_vertical_std_mps))) ||
-      (vc.odometer && !(positive(vc.odometer_std_mps) && positive(vc.odometer_scale_std) &&
-                        std::isfinite(vc.odometer_scale)))) {
-    throw Error("smoother: vehicle constraint std must be positive and finite");
-  }
-  if (!vc.mounting_rpy_rad.allFinite() || !vc.lever_arm_b.allFinite() ||
-      (vc.estimate_mounting &&
-       !((vc.mounting_std_rad.array() > 0.0).all() && vc.mounting_std_rad.allFinite())) ||
-      !(vc.measurement_window_s >= 0.0 && std::isfinite(vc.measurement_window_s)) ||
-      !(vc.nhc_interval_s >= 0.0 && std::isfinite(vc.nhc_interval_s)) ||
-      !(vc.odometer_interval_s >= 0.0 && std::isfinite(vc.odometer_interval_s)) ||
-      !(vc.still_margin_s >= 0.0 && std::isfinite(vc.still_margin_s))) {
-    throw Error("smoother: vehicle mounting, lever arm, prior std or window not usable");
+  ins::ValidateVehicleModel(vc, "smoother");
+  if (!(vc.measurement_window_s >= 0.0 && std::isfinite(vc.measurement_window_s))) {
+    throw Error("smoother: the vehicle measurement window must be >= 0 and finite");
   }
   if (in.still_intervals) {
     const std::vector<ins::StillInterval>& iv = *in.still_intervals;
@@ -343,14 +327,14 @@ SmootherProblem::SmootherProblem(const SmootherInput& input, const SmootherOptio
       problem_(ProblemOptions()) {
   ValidateInput(input_, options_, *source_);
   Preintegrate();
-  if (options_.gnss_loss == RobustLoss::kHuber) {
-    gnss_loss_ = std::make_unique<ceres::HuberLoss>(options_.gnss_loss_scale);
-  } else if (options_.gnss_loss == RobustLoss::kCauchy) {
-    gnss_loss_ = std::make_unique<ceres::CauchyLoss>(options_.gnss_loss_scale);
+  if (options_.gnss_loss.loss == RobustLoss::kHuber) {
+    gnss_loss_ = std::make_unique<ceres::HuberLoss>(options_.gnss_loss.scale_sigma);
+  } else if (options_.gnss_loss.loss == RobustLoss::kCauchy) {
+    gnss_loss_ = std::make_unique<ceres::CauchyLoss>(options_.gnss_loss.scale_sigma);
   }
   AddParameterBlocks();
   Eigen::Map<Vec3>{mounting_} = options_.vehicle.mounting_rpy_rad;
-  odometer_scale_[0] = options_.vehicle.odometer_scale;
+  odometer_scale_[0] = options_.vehicle.odometer.scale;
 }
 
 SmootherProblem::~SmootherProblem() = default;
@@ -371,9 +355,9 @@ void SmootherProblem::Preintegrate() {
   const NodePlan plan = PlanNodes(input_, options_, source_->Span(), extra_node_times);
 
   const Clock::time_point t_pre = Clock::now();
-  const bool interval_factors = (vc.zero_velocity && vc.zero_velocity_interval_s > 0.0) ||
+  const bool interval_factors = (vc.zero_velocity && vc.still_update_interval_s > 0.0) ||
                                 (vc.non_holonomic && vc.nhc_interval_s > 0.0) ||
-                                (vc.odometer && vc.odometer_interval_s > 0.0);
+                                (vc.odometer.use && vc.odometer.interval_s > 0.0);
   pre_options_.coning_sculling = options_.coning_sculling;
   pre_options_.keep_records = interval_factors;
   std::optional<Preintegration> open;
@@ -496,10 +480,10 @@ void SmootherProblem::AddVehicleAtNodes() {
       AddZeroVelocity(i);
       continue;
     }
-    if (!vc.non_holonomic && !vc.odometer) continue;
+    if (!vc.non_holonomic && !vc.odometer.use) continue;
     const NodeRate rate = RateAtNode(i);
     if (vc.non_holonomic) AddNonHolonomic(i, rate.omega_eb_b);
-    if (vc.odometer) AddOdometer(i, rate.wheel_speed_mps, rate.omega_eb_b);
+    if (vc.odometer.use) AddOdometer(i, rate.wheel_speed_mps, rate.omega_eb_b);
   }
 }
 
@@ -536,7 +520,7 @@ SmootherProblem::NodeRate SmootherProblem::RateAtNode(size_t i) const {
 void SmootherProblem::AddNonHolonomic(size_t i, const Vec3& omega_eb_b) {
   const VehicleConstraints& vc = options_.vehicle;
   NodeBlocks& nb = nodes_[i];
-  problem_.AddResidualBlock(new NonHolonomicFactor(omega_eb_b, vc.lever_arm_b,
+  problem_.AddResidualBlock(new NonHolonomicFactor(omega_eb_b, vc.constraint_point_b_m,
                                                    vc.nhc_lateral_std_mps, vc.nhc_vertical_std_mps),
                             nullptr, nb.q, nb.v, mounting_);
   ++result_.num_nhc;
@@ -547,20 +531,20 @@ void SmootherProblem::AddOdometer(size_t i, double wheel_speed_mps, const Vec3& 
   const VehicleConstraints& vc = options_.vehicle;
   NodeBlocks& nb = nodes_[i];
   problem_.AddResidualBlock(
-      new OdometerFactor(wheel_speed_mps, omega_eb_b, vc.lever_arm_b, vc.odometer_std_mps),
+      new OdometerFactor(wheel_speed_mps, omega_eb_b, vc.constraint_point_b_m, vc.odometer.std_mps),
       nullptr, nb.q, nb.v, mounting_, odometer_scale_);
   ++result_.num_odometer;
   uses_mounting_ = uses_odometer_ = true;
 }
 
-// ZUPT, NHC and odometer between the nodes, every zero_velocity_interval_s / nhc_interval_s /
+// ZUPT, NHC and odometer between the nodes, every still_update_interval_s / nhc_interval_s /
 // odometer_interval_s after each node (factors.h, IntervalPoint): the preintegration from
 // node i stopped there.
 void SmootherProblem::AddVehicleBetweenNodes() {
   const VehicleConstraints& vc = options_.vehicle;
-  const double dt_zupt = vc.zero_velocity ? vc.zero_velocity_interval_s : 0.0;
+  const double dt_zupt = vc.zero_velocity ? vc.still_update_interval_s : 0.0;
   const double dt_nhc = vc.non_holonomic ? vc.nhc_interval_s : 0.0;
-  const double dt_odo = vc.odometer ? vc.odometer_interval_s : 0.0;
+  const double dt_odo = vc.odometer.use ? vc.odometer.interval_s : 0.0;
   if (!(dt_zupt > 0.0 || dt_nhc > 0.0 || dt_odo > 0.0)) return;
   for (size_t i = 0; i + 1 < num_nodes(); ++i) AddVehicleInInterval(i, dt_zupt, dt_nhc, dt_odo);
 }
@@ -621,7 +605,7 @@ void SmootherProblem::AddZeroVelocityBetween(size_t i, const IntervalPoint& poin
 void SmootherProblem::AddNonHolonomicBetween(size_t i, const IntervalPoint& point) {
   const VehicleConstraints& vc = options_.vehicle;
   NodeBlocks& nb = nodes_[i];
-  problem_.AddResidualBlock(new NonHolonomicIntervalFactor(point, vc.lever_arm_b,
+  problem_.AddResidualBlock(new NonHolonomicIntervalFactor(point, vc.constraint_point_b_m,
                                                            vc.nhc_lateral_std_mps,
                                                            vc.nhc_vertical_std_mps),
                             nullptr, {nb.q, nb.v, nb.b, mounting_});
@@ -634,7 +618,7 @@ void SmootherProblem::AddOdometerBetween(size_t i, const IntervalPoint& point,
   const VehicleConstraints& vc = options_.vehicle;
   NodeBlocks& nb = nodes_[i];
   problem_.AddResidualBlock(
-      new OdometerIntervalFactor(point, wheel_speed_mps, vc.lever_arm_b, vc.odometer_std_mps),
+      new OdometerIntervalFactor(point, wheel_speed_mps, vc.constraint_point_b_m, vc.odometer.std_mps),
       nullptr, {nb.q, nb.v, nb.b, mounting_, odometer_scale_});
   ++result_.num_odometer_between_nodes;
   uses_mounting_ = uses_odometer_ = true;
@@ -652,10 +636,10 @@ void SmootherProblem::AddVehicleParameterPriors() {
     }
   }
   if (uses_odometer_) {
-    if (vc.estimate_odometer_scale) {
+    if (vc.odometer.EstimateScale()) {
       problem_.AddResidualBlock(
-          new ParameterPriorFactor(Eigen::VectorXd::Constant(1, vc.odometer_scale),
-                                   Eigen::VectorXd::Constant(1, vc.odometer_scale_std)),
+          new ParameterPriorFactor(Eigen::VectorXd::Constant(1, vc.odometer.scale),
+                                   Eigen::VectorXd::Constant(1, vc.odometer.scale_std)),
           nullptr, odometer_scale_);
       globals_.emplace_back(odometer_scale_, 1);
     } else {

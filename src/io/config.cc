@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "config_keys.h"
 #include "config_reader.h"
 #include "memsgins/error.h"
 #include "memsgins/imu/units.h"
@@ -30,7 +31,14 @@ using internal::Limits;
 using internal::NonNegative;
 using internal::Positive;
 using internal::Section;
+using internal::ReadKeys;
+using internal::ValueOf;
 using internal::WithInfinity;
+using internal::WordOf;
+using internal::WordsOf;
+using internal::WriteKeys;
+using internal::kOutputFormatWords;
+using internal::kPositionSourceWords;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kFormatVersion = 1;
@@ -84,13 +92,6 @@ class Document {
 // ---------------------------------------------------------------------------------------
 // memsgins format
 // ---------------------------------------------------------------------------------------
-
-OutputFormat OutputFormatFromWord(const std::string& w) {
-  return w == "csv"    ? OutputFormat::kCsv
-         : w == "kml"  ? OutputFormat::kKml
-         : w == "sbet" ? OutputFormat::kSbet
-                       : OutputFormat::kNav;
-}
 
 // input.imu_format: the column mapping of a generic IMU file (io/imu_csv.h).
 ImuColumnFormat ReadImuFormat(Section& s, Section& input) {
@@ -227,60 +228,16 @@ void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
 // vehicle: the land-vehicle constraints (docs/CONFIG.md). Returns its odometer section.
 Section& ReadVehicleSection(Document& doc, Section& root, ProcessingConfig* c) {
   Section& v = doc.Child(root, "vehicle");
-  VehicleSettings& s = c->vehicle;
-  const VehicleSettings d;
-  s.zero_velocity = v.Bool("zupt").value_or(false);
-  s.zero_velocity_std_mps = v.Number("zupt_std_mps", Positive()).value_or(d.zero_velocity_std_mps);
-  s.zero_angular_rate = v.Bool("zero_rate").value_or(false);
-  s.zero_angular_rate_std_rad_per_s =
-      ConvertOr(v.Number("zero_rate_std_deg_per_h", Positive()), imu::DegPerHourToRadPerS,
-                d.zero_angular_rate_std_rad_per_s);
-  s.still_update_interval_s =
-      v.Number("still_interval_s", NonNegative()).value_or(d.still_update_interval_s);
-  s.still_margin_s = v.Number("still_margin_s", NonNegative()).value_or(d.still_margin_s);
-  s.non_holonomic = v.Bool("nhc").value_or(false);
-  s.nhc_lateral_std_mps =
-      v.Number("nhc_lateral_std_mps", Positive()).value_or(d.nhc_lateral_std_mps);
-  s.nhc_vertical_std_mps =
-      v.Number("nhc_vertical_std_mps", Positive()).value_or(d.nhc_vertical_std_mps);
-  s.nhc_interval_s = v.Number("nhc_interval_s", NonNegative()).value_or(d.nhc_interval_s);
-  s.lever_arm_b_m = v.Vector("lever_arm_frd_m").value_or(Vec3::Zero());
-  s.mounting_rpy_rad = DegToRadVec(v.Vector("mounting_rpy_deg").value_or(Vec3::Zero()));
-  if (std::abs(s.mounting_rpy_rad.y()) > imu::DegToRad(60.0)) {
+  ReadKeys(v, c);
+  if (std::abs(c->vehicle.mounting_rpy_rad.y()) > imu::DegToRad(60.0)) {
     v.Fail("mounting_rpy_deg",
            fmt::format("expected a mounting pitch within +-60 deg (the Euler angles are "
                        "singular at 90), got {}",
-                       imu::RadToDeg(s.mounting_rpy_rad.y())));
+                       imu::RadToDeg(c->vehicle.mounting_rpy_rad.y())));
   }
-  s.estimate_mounting = v.Bool("estimate_mounting").value_or(false);
-  if (auto m = v.Vector("mounting_std_deg", Positive(), true)) s.mounting_std_rad = DegToRadVec(*m);
-
   Section& odo = doc.Child(v, "odometer");
-  OdometerSettings& o = s.odometer;
-  o.use = odo.Bool("use").value_or(false);
-  o.std_mps = odo.Number("std_mps", Positive()).value_or(o.std_mps);
-  o.interval_s = odo.Number("interval_s", NonNegative()).value_or(o.interval_s);
-  o.scale_std = imu::PpmToUnit(odo.Number("scale_std_ppm", NonNegative()).value_or(0.0));
-
-  Section& det = doc.Child(v, "still_detector");
-  StillDetectorSettings& sd = s.still_detector;
-  const StillDetectorSettings dd;
-  sd.window_s = det.Number("window_s", Between(1e-3, 60.0)).value_or(dd.window_s);
-  Limits p = Between(0.0, 1.0);
-  p.lo_open = p.hi_open = true;
-  sd.false_alarm_probability =
-      det.Number("false_alarm_probability", p).value_or(dd.false_alarm_probability);
-  sd.vibration_accel_mps2 =
-      det.Number("vibration_accel_mps2", NonNegative()).value_or(dd.vibration_accel_mps2);
-  sd.vibration_gyro_rad_per_s = ConvertOr(det.Number("vibration_gyro_deg_per_s", NonNegative()),
-                                          imu::DegToRad, dd.vibration_gyro_rad_per_s);
-  sd.vibration_min_hz =
-      det.Number("vibration_min_hz", Between(0.1, 1000.0)).value_or(dd.vibration_min_hz);
-  sd.min_still_s = det.Number("min_still_s", NonNegative()).value_or(dd.min_still_s);
-  sd.max_speed_mps =
-      det.Number("max_speed_mps", WithInfinity(Positive())).value_or(dd.max_speed_mps);
-  sd.max_still_odometer_mps = det.Number("max_still_odometer_mps", NonNegative())
-                                  .value_or(dd.max_still_odometer_mps);
+  ReadKeys(odo, c);
+  ReadKeys(doc.Child(v, "still_detector"), c);
   return odo;
 }
 
@@ -299,17 +256,14 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   Section& output = doc.Child(root, "output");
   if (!output.present()) root.Missing("output");
   c->paths.output_dir = output.Required("dir", output.Path("dir", false));
-  if (auto words = output.Words("formats", {"nav", "csv", "kml", "sbet"})) {
+  if (auto words = output.Words("formats", WordsOf(kOutputFormatWords))) {
     c->output.formats.clear();
-    for (const std::string& w : *words) c->output.formats.push_back(OutputFormatFromWord(w));
+    for (const std::string& w : *words) c->output.formats.push_back(ValueOf(kOutputFormatWords, w));
   }
-  c->output.kml_max_points =
-      static_cast<int>(output.Integer("kml_max_points", 2, 100000000).value_or(20000));
-  c->output.kml_outages = output.Bool("kml_outages").value_or(true);
+  ReadKeys(output, c);
 
   Section& time = doc.Child(root, "time");
-  c->start_time_s = time.Number("start_s", WithInfinity({})).value_or(-kInf);
-  c->end_time_s = time.Number("end_s", WithInfinity({})).value_or(kInf);
+  ReadKeys(time, c);
   if (!(c->start_time_s < c->end_time_s)) {
     time.Fail("end_s",
               fmt::format("expected end_s > start_s ({}), got {}", c->start_time_s, c->end_time_s));
@@ -323,9 +277,9 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   init.Has("attitude_rpy_deg");
   if (init.present()) {
     InitialState s;
-    const std::string source =
-        init.Word("position_source", {"given", "first_gnss"}).value_or("given");
-    s.position_source = source == "given" ? PositionSource::kGiven : PositionSource::kFirstGnss;
+    if (auto w = init.Word("position_source", WordsOf(kPositionSourceWords))) {
+      s.position_source = ValueOf(kPositionSourceWords, *w);
+    }
     if (s.position_source == PositionSource::kGiven || has_lat) {
       const double lat = init.Required("latitude_deg", init.Number("latitude_deg", kLatitudeDeg));
       const double lon =
@@ -380,9 +334,7 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
 
   Section& std_s = doc.Child(root, "initial_std");
   InitialStd& is = c->initial_std;
-  is.position_ned_m = std_s.Vector("position_ned_m", nn, true).value_or(is.position_ned_m);
-  is.velocity_ned_mps = std_s.Vector("velocity_ned_mps", nn, true).value_or(is.velocity_ned_mps);
-  if (auto a = std_s.Vector("attitude_ned_deg", nn, true)) is.attitude_ned_rad = DegToRadVec(*a);
+  ReadKeys(std_s, c);
   is.gyro_bias_rad_per_s = n.gyro_bias_std;
   is.accel_bias_mps2 = n.accel_bias_std;
   is.gyro_scale = n.gyro_scale_std;
@@ -395,12 +347,7 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   if (auto v = std_s.Vector("accel_scale_ppm", nn, true)) is.accel_scale = PpmToUnitVec(*v);
 
   Section& se = doc.Child(root, "initial_sensor_errors");
-  SensorErrorValues& e = c->initial_sensor_errors;
-  e.gyro_bias_rad_per_s =
-      DegPerHourToRadPerSVec(se.Vector("gyro_bias_deg_per_h").value_or(Vec3::Zero()));
-  e.accel_bias_mps2 = MGalToMps2Vec(se.Vector("accel_bias_mgal").value_or(Vec3::Zero()));
-  e.gyro_scale = PpmToUnitVec(se.Vector("gyro_scale_ppm").value_or(Vec3::Zero()));
-  e.accel_scale = PpmToUnitVec(se.Vector("accel_scale_ppm").value_or(Vec3::Zero()));
+  ReadKeys(se, c);
 
   Section& cal = doc.Child(root, "calibration");
   if (cal.present()) {
@@ -418,8 +365,7 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   }
 
   Section& gnss = doc.Child(root, "gnss");
-  c->lever_arm_b_m = gnss.Vector("lever_arm_frd_m").value_or(Vec3::Zero());
-  c->gnss_threshold_m = gnss.Number("threshold_m", WithInfinity(Positive())).value_or(kInf);
+  ReadKeys(gnss, c);
   c->outages.windows = gnss.Windows("outages").value_or(std::vector<OutageWindow>{});
   if (gnss.IsScalarValue("std_scale_ned", "auto")) {
     c->gnss_std_auto = true;
@@ -442,52 +388,11 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
   }
 
   Section& filter = doc.Child(root, "filter");
-  FilterSettings& f = c->filter;
-  const std::string mode =
-      filter.Word("mode", {"ins_only", "gnss_uncompensated", "gnss_compensated"})
-          .value_or("gnss_compensated");
-  f.mode = mode == "ins_only"             ? FilterMode::kInsOnly
-           : mode == "gnss_uncompensated" ? FilterMode::kGnssUncompensated
-                                          : FilterMode::kGnssCompensated;
-  f.discretization =
-      filter.Word("discretization", {"rectangular", "trapezoidal"}).value_or("trapezoidal") ==
-              "rectangular"
-          ? Discretization::kRectangular
-          : Discretization::kTrapezoidal;
-  f.estimate_scale_factors = filter.Bool("estimate_scale_factors").value_or(false);
-  f.estimate_lever_arm = filter.Bool("estimate_lever_arm").value_or(false);
-  Limits prob = Between(0.0, 1.0);
-  prob.hi_open = true;
-  f.gating_probability = filter.Number("gating_probability", prob).value_or(0.9999);
-  f.covariance_interval_s = filter.Number("covariance_interval_s", NonNegative()).value_or(0.1);
-  f.run_rts = filter.Bool("rts").value_or(true);
-
-  Section& sm = doc.Child(root, "smoother");
-  SmootherSettings& s = c->smoother;
-  s.enabled = sm.Bool("enabled").value_or(true);
-  s.node_interval_s = sm.Number("node_interval_s", NonNegative()).value_or(0.0);
-  const std::string loss = sm.Word("robust_loss", {"none", "huber", "cauchy"}).value_or("none");
-  s.robust_loss = loss == "huber"    ? RobustLoss::kHuber
-                  : loss == "cauchy" ? RobustLoss::kCauchy
-                                     : RobustLoss::kNone;
-  s.robust_loss_scale = sm.Number("robust_loss_scale", Positive()).value_or(1.0);
-  s.earth_rotation = sm.Bool("earth_rotation").value_or(true);
-  s.init_from = sm.Word("init_from", {"kf", "rts"}).value_or("rts") == "kf" ? SmootherInit::kKf
-                                                                            : SmootherInit::kRts;
-  s.max_iterations = static_cast<int>(sm.Integer("max_iterations", 1, 100000).value_or(50));
-  s.compute_covariance = sm.Bool("compute_covariance").value_or(true);
-  s.outlier_culling = sm.Bool("outlier_culling").value_or(false);
-  s.sliding_window_nodes =
-      static_cast<int>(sm.Integer("sliding_window_nodes", 0, 100000000).value_or(0));
+  ReadKeys(filter, c);
+  ReadKeys(doc.Child(root, "smoother"), c);
 
   Section& align = doc.Child(root, "alignment");
-  c->alignment.min_gnss_speed_mps =
-      align.Number("min_gnss_speed_mps", Positive()).value_or(c->alignment.min_gnss_speed_mps);
-  c->alignment.min_still_s =
-      align.Number("min_still_s", Positive()).value_or(c->alignment.min_still_s);
-  if (const auto d = align.Number("course_model_std_deg", Between(0.0, 180.0))) {
-    c->alignment.course_model_std_rad = *d * math::kDegToRad;
-  }
+  ReadKeys(align, c);
 
   // The vehicle section, and the odometer section of configurations written before it
   // moved into vehicle.odometer.
@@ -498,12 +403,12 @@ void ReadMemsgins(Document& doc, ProcessingConfig* c) {
       legacy_odo.Fail("use", "expected the odometer in section 'vehicle.odometer' only, got it "
                              "there and in the top-level 'odometer' section");
     }
-    OdometerSettings& o = c->vehicle.odometer;
+    ins::OdometerModel& o = c->vehicle.odometer;
     o.use = legacy_odo.Bool("use").value_or(false);
     o.std_mps = legacy_odo.Vector("std_mps", Positive(), true).value_or(Vec3::Constant(0.1)).x();
     o.scale_std =
         imu::PpmToUnit(legacy_odo.Number("scale_std_ppm", NonNegative()).value_or(0.0));
-    if (auto l = legacy_odo.Vector("lever_arm_frd_m")) c->vehicle.lever_arm_b_m = *l;
+    if (auto l = legacy_odo.Vector("lever_arm_frd_m")) c->vehicle.constraint_point_b_m = *l;
     if (auto m = legacy_odo.Vector("mounting_rpy_deg")) c->vehicle.mounting_rpy_rad = DegToRadVec(*m);
     c->warnings.push_back(fmt::format(
         "{}: the top-level 'odometer' section is read as 'vehicle.odometer' (lever arm and "
@@ -653,10 +558,10 @@ void ReadObGins(Document& doc, ProcessingConfig* c) {
   // OB_GINS's odometer is a vehicle-frame velocity measurement: the wheel speed forward and
   // zero across and up, with the std of each (its `std`): odometer plus NHC here.
   VehicleSettings& veh = c->vehicle;
-  veh.lever_arm_b_m = r.Vector("odolever").value_or(Vec3::Zero());
+  veh.constraint_point_b_m = r.Vector("odolever").value_or(Vec3::Zero());
   veh.mounting_rpy_rad = DegToRadVec(r.Vector("bodyangle").value_or(Vec3::Zero()));
   Section& odo = doc.Child(r, "odometer");
-  OdometerSettings& o = veh.odometer;
+  ins::OdometerModel& o = veh.odometer;
   o.use = odo.Bool("isuseodo").value_or(false);
   const Vec3 odo_std = odo.Vector("std", Positive(), true).value_or(Vec3::Constant(o.std_mps));
   o.std_mps = odo_std.x();
@@ -706,8 +611,8 @@ void ReadObGins(Document& doc, ProcessingConfig* c) {
   c->gnss_threshold_m = r.Number("gnssthreshold", WithInfinity(Positive())).value_or(kInf);
 
   // What OB_GINS does: Huber loss of scale 1 on the GNSS factors; no scale-factor states.
-  c->smoother.robust_loss = RobustLoss::kHuber;
-  c->smoother.robust_loss_scale = 1.0;
+  c->smoother.gnss_loss.loss = RobustLoss::kHuber;
+  c->smoother.gnss_loss.scale_sigma = 1.0;
   c->filter.estimate_scale_factors = false;
 }
 
@@ -734,10 +639,7 @@ ConfigKind DetectKind(const std::string& path, const YAML::Node& root) {
 // Writing
 // ---------------------------------------------------------------------------------------
 
-std::string Num(double x) {
-  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
-  return fmt::format("{}", x);
-}
+std::string Num(double x) { return internal::NumberText(x); }
 
 template <typename F>
 std::string Seq(const Vec3& v, F to_file) {
@@ -788,49 +690,15 @@ const char* ToString(ConfigKind kind) {
   }
   return "?";
 }
-const char* ToString(FilterMode mode) {
-  switch (mode) {
-    case FilterMode::kInsOnly:
-      return "ins_only";
-    case FilterMode::kGnssUncompensated:
-      return "gnss_uncompensated";
-    case FilterMode::kGnssCompensated:
-      return "gnss_compensated";
-  }
-  return "?";
-}
-const char* ToString(Discretization d) {
-  return d == Discretization::kRectangular ? "rectangular" : "trapezoidal";
-}
-const char* ToString(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kNone:
-      return "none";
-    case RobustLoss::kHuber:
-      return "huber";
-    case RobustLoss::kCauchy:
-      return "cauchy";
-  }
-  return "?";
-}
-const char* ToString(SmootherInit init) { return init == SmootherInit::kKf ? "kf" : "rts"; }
+const char* ToString(FilterMode mode) { return WordOf(internal::kFilterModeWords, mode); }
+const char* ToString(Discretization d) { return WordOf(internal::kDiscretizationWords, d); }
+const char* ToString(RobustLoss loss) { return WordOf(internal::kRobustLossWords, loss); }
+const char* ToString(SmootherInit init) { return WordOf(internal::kSmootherInitWords, init); }
 const char* ToString(InputFormat f) {
   return f == InputFormat::kGnssInsSim ? "gnss_ins_sim" : "files";
 }
 const char* ToString(GnssFormat f) { return f == GnssFormat::kRtklibPos ? "rtklib_pos" : "i2nav"; }
-const char* ToString(OutputFormat f) {
-  switch (f) {
-    case OutputFormat::kNav:
-      return "nav";
-    case OutputFormat::kCsv:
-      return "csv";
-    case OutputFormat::kKml:
-      return "kml";
-    case OutputFormat::kSbet:
-      return "sbet";
-  }
-  return "?";
-}
+const char* ToString(OutputFormat f) { return WordOf(kOutputFormatWords, f); }
 
 std::vector<std::string> VehiclePresetNames() { return {"car", "none"}; }
 
@@ -984,16 +852,15 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
       f += fmt::format("{}{}", f.empty() ? "" : ", ", ToString(o));
     fmt::format_to(out, "  formats: [{}]\n", f);
   }
-  fmt::format_to(out, "  kml_max_points: {}\n", c.output.kml_max_points);
-  fmt::format_to(out, "  kml_outages: {}\n\n", c.output.kml_outages);
-  fmt::format_to(out, "time:\n  start_s: {}\n  end_s: {}\n\n", Num(c.start_time_s),
-                 Num(c.end_time_s));
+  WriteKeys(c, "output", 2, &b);
+  fmt::format_to(out, "\ntime:\n");
+  WriteKeys(c, "time", 2, &b);
+  b.push_back('\n');
 
   if (c.initial_state) {
     const InitialState& s = *c.initial_state;
     fmt::format_to(out, "initial_state:\n");
-    fmt::format_to(out, "  position_source: {}\n",
-                   s.position_source == PositionSource::kGiven ? "given" : "first_gnss");
+    fmt::format_to(out, "  position_source: {}\n", WordOf(kPositionSourceWords, s.position_source));
     if (s.position_source == PositionSource::kGiven) {
       fmt::format_to(out, "  latitude_deg: {}\n  longitude_deg: {}\n  height_m: {}\n",
                      Num(deg(s.llh.x())), Num(deg(s.llh.y())), Num(s.llh.z()));
@@ -1004,20 +871,15 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
 
   const InitialStd& is = c.initial_std;
   fmt::format_to(out, "initial_std:\n");
-  fmt::format_to(out, "  position_ned_m: {}\n", Seq(is.position_ned_m));
-  fmt::format_to(out, "  velocity_ned_mps: {}\n", Seq(is.velocity_ned_mps));
-  fmt::format_to(out, "  attitude_ned_deg: {}\n", Seq(is.attitude_ned_rad, deg));
+  WriteKeys(c, "initial_std", 2, &b);
   fmt::format_to(out, "  gyro_bias_deg_per_h: {}\n", Seq(is.gyro_bias_rad_per_s, deg_h));
   fmt::format_to(out, "  accel_bias_mgal: {}\n", Seq(is.accel_bias_mps2, mgal));
   fmt::format_to(out, "  gyro_scale_ppm: {}\n", Seq(is.gyro_scale, ppm));
   fmt::format_to(out, "  accel_scale_ppm: {}\n\n", Seq(is.accel_scale, ppm));
 
-  const SensorErrorValues& e = c.initial_sensor_errors;
   fmt::format_to(out, "initial_sensor_errors:\n");
-  fmt::format_to(out, "  gyro_bias_deg_per_h: {}\n", Seq(e.gyro_bias_rad_per_s, deg_h));
-  fmt::format_to(out, "  accel_bias_mgal: {}\n", Seq(e.accel_bias_mps2, mgal));
-  fmt::format_to(out, "  gyro_scale_ppm: {}\n", Seq(e.gyro_scale, ppm));
-  fmt::format_to(out, "  accel_scale_ppm: {}\n\n", Seq(e.accel_scale, ppm));
+  WriteKeys(c, "initial_sensor_errors", 2, &b);
+  b.push_back('\n');
 
   const imu::ImuNoise& n = c.noise;
   fmt::format_to(out, "imu_noise:\n");
@@ -1049,8 +911,7 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   }
 
   fmt::format_to(out, "gnss:\n");
-  fmt::format_to(out, "  lever_arm_frd_m: {}\n", Seq(c.lever_arm_b_m));
-  fmt::format_to(out, "  threshold_m: {}\n", Num(c.gnss_threshold_m));
+  WriteKeys(c, "gnss", 2, &b);
   fmt::format_to(out, "  std_scale_ned: {}\n",
                  c.gnss_std_auto ? std::string("auto") : Seq(c.gnss_input.std_scale_ned));
   {
@@ -1076,68 +937,19 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
   }
   b.push_back('\n');
 
-  const FilterSettings& f = c.filter;
-  fmt::format_to(out, "filter:\n");
-  fmt::format_to(out, "  mode: {}\n", ToString(f.mode));
-  fmt::format_to(out, "  discretization: {}\n", ToString(f.discretization));
-  fmt::format_to(out, "  estimate_scale_factors: {}\n", f.estimate_scale_factors);
-  fmt::format_to(out, "  estimate_lever_arm: {}\n", f.estimate_lever_arm);
-  fmt::format_to(out, "  gating_probability: {}\n", Num(f.gating_probability));
-  fmt::format_to(out, "  covariance_interval_s: {}\n", Num(f.covariance_interval_s));
-  fmt::format_to(out, "  rts: {}\n\n", f.run_rts);
-
-  const SmootherSettings& s = c.smoother;
-  fmt::format_to(out, "smoother:\n");
-  fmt::format_to(out, "  enabled: {}\n", s.enabled);
-  fmt::format_to(out, "  node_interval_s: {}\n", Num(s.node_interval_s));
-  fmt::format_to(out, "  robust_loss: {}\n", ToString(s.robust_loss));
-  fmt::format_to(out, "  robust_loss_scale: {}\n", Num(s.robust_loss_scale));
-  fmt::format_to(out, "  earth_rotation: {}\n", s.earth_rotation);
-  fmt::format_to(out, "  init_from: {}\n", ToString(s.init_from));
-  fmt::format_to(out, "  max_iterations: {}\n", s.max_iterations);
-  fmt::format_to(out, "  compute_covariance: {}\n", s.compute_covariance);
-  fmt::format_to(out, "  outlier_culling: {}\n", s.outlier_culling);
-  fmt::format_to(out, "  sliding_window_nodes: {}\n\n", s.sliding_window_nodes);
-
-  const VehicleSettings& v = c.vehicle;
+  for (const char* section : {"filter", "smoother"}) {
+    fmt::format_to(out, "{}:\n", section);
+    WriteKeys(c, section, 2, &b);
+    b.push_back('\n');
+  }
   fmt::format_to(out, "vehicle:\n");
-  fmt::format_to(out, "  zupt: {}\n", v.zero_velocity);
-  fmt::format_to(out, "  zupt_std_mps: {}\n", Num(v.zero_velocity_std_mps));
-  fmt::format_to(out, "  zero_rate: {}\n", v.zero_angular_rate);
-  fmt::format_to(out, "  zero_rate_std_deg_per_h: {}\n",
-                 Num(deg_h(v.zero_angular_rate_std_rad_per_s)));
-  fmt::format_to(out, "  still_interval_s: {}\n", Num(v.still_update_interval_s));
-  fmt::format_to(out, "  still_margin_s: {}\n", Num(v.still_margin_s));
-  fmt::format_to(out, "  nhc: {}\n", v.non_holonomic);
-  fmt::format_to(out, "  nhc_lateral_std_mps: {}\n", Num(v.nhc_lateral_std_mps));
-  fmt::format_to(out, "  nhc_vertical_std_mps: {}\n", Num(v.nhc_vertical_std_mps));
-  fmt::format_to(out, "  nhc_interval_s: {}\n", Num(v.nhc_interval_s));
-  fmt::format_to(out, "  lever_arm_frd_m: {}\n", Seq(v.lever_arm_b_m));
-  fmt::format_to(out, "  mounting_rpy_deg: {}\n", Seq(v.mounting_rpy_rad, deg));
-  fmt::format_to(out, "  estimate_mounting: {}\n", v.estimate_mounting);
-  fmt::format_to(out, "  mounting_std_deg: {}\n", Seq(v.mounting_std_rad, deg));
-  const OdometerSettings& o = v.odometer;
+  WriteKeys(c, "vehicle", 2, &b);
   fmt::format_to(out, "  odometer:\n");
-  fmt::format_to(out, "    use: {}\n", o.use);
-  fmt::format_to(out, "    std_mps: {}\n", Num(o.std_mps));
-  fmt::format_to(out, "    interval_s: {}\n", Num(o.interval_s));
-  fmt::format_to(out, "    scale_std_ppm: {}\n", Num(ppm(o.scale_std)));
-  const StillDetectorSettings& sd = v.still_detector;
+  WriteKeys(c, "vehicle.odometer", 4, &b);
   fmt::format_to(out, "  still_detector:\n");
-  fmt::format_to(out, "    window_s: {}\n", Num(sd.window_s));
-  fmt::format_to(out, "    false_alarm_probability: {}\n", Num(sd.false_alarm_probability));
-  fmt::format_to(out, "    vibration_accel_mps2: {}\n", Num(sd.vibration_accel_mps2));
-  fmt::format_to(out, "    vibration_gyro_deg_per_s: {}\n", Num(deg(sd.vibration_gyro_rad_per_s)));
-  fmt::format_to(out, "    vibration_min_hz: {}\n", Num(sd.vibration_min_hz));
-  fmt::format_to(out, "    min_still_s: {}\n", Num(sd.min_still_s));
-  fmt::format_to(out, "    max_speed_mps: {}\n", Num(sd.max_speed_mps));
-  fmt::format_to(out, "    max_still_odometer_mps: {}\n\n", Num(sd.max_still_odometer_mps));
-
-  fmt::format_to(out, "alignment:\n");
-  fmt::format_to(out, "  min_gnss_speed_mps: {}\n", Num(c.alignment.min_gnss_speed_mps));
-  fmt::format_to(out, "  min_still_s: {}\n", Num(c.alignment.min_still_s));
-  fmt::format_to(out, "  course_model_std_deg: {}\n",
-                 Num(c.alignment.course_model_std_rad * math::kRadToDeg));
+  WriteKeys(c, "vehicle.still_detector", 4, &b);
+  fmt::format_to(out, "\nalignment:\n");
+  WriteKeys(c, "alignment", 2, &b);
 
   WriteFileAtomically(path, std::string_view(b.data(), b.size()));
 }

@@ -631,14 +631,8 @@ namespace {
 
 filter::KfOptions MakeKfOptions(const io::ProcessingConfig& c) {
   filter::KfOptions o;
-  switch (c.filter.mode) {
-    case io::FilterMode::kInsOnly: o.mode = filter::KfMode::kInsOnly; break;
-    case io::FilterMode::kGnssUncompensated: o.mode = filter::KfMode::kGnssUncompensated; break;
-    case io::FilterMode::kGnssCompensated: o.mode = filter::KfMode::kGnssCompensated; break;
-  }
-  o.discretization = c.filter.discretization == io::Discretization::kRectangular
-                         ? filter::Discretization::kRectangular
-                         : filter::Discretization::kTrapezoidal;
+  o.mode = c.filter.mode;
+  o.discretization = c.filter.discretization;
   o.estimate_scale_factors = c.filter.estimate_scale_factors;
   o.estimate_lever_arm = c.filter.estimate_lever_arm;
   o.covariance_interval_s = c.filter.covariance_interval_s;
@@ -653,29 +647,13 @@ filter::VehicleOptions MakeVehicleOptions(const io::VehicleSettings& v,
                                           const std::vector<ins::StillInterval>& still,
                                           bool with_still) {
   filter::VehicleOptions o;
-  o.still_margin_s = v.still_margin_s;
-  o.still_update_interval_s = v.still_update_interval_s;
+  static_cast<ins::VehicleModel&>(o) = v;
   if (with_still) {
     o.still_intervals = still;
-    o.zero_velocity = v.zero_velocity;
-    o.zero_angular_rate = v.zero_angular_rate;
+  } else {
+    o.zero_velocity = false;
+    o.zero_angular_rate = false;
   }
-  o.zero_velocity_std_mps = v.zero_velocity_std_mps;
-  o.zero_angular_rate_std_rad_per_s = v.zero_angular_rate_std_rad_per_s;
-  o.non_holonomic = v.non_holonomic;
-  o.nhc_lateral_std_mps = v.nhc_lateral_std_mps;
-  o.nhc_vertical_std_mps = v.nhc_vertical_std_mps;
-  o.nhc_interval_s = v.nhc_interval_s;
-  o.odometer = v.odometer.use;
-  o.odometer_std_mps = v.odometer.std_mps;
-  o.odometer_interval_s = v.odometer.interval_s;
-  o.odometer_scale_std = v.odometer.scale_std;
-  o.mounting_rpy_rad = v.mounting_rpy_rad;
-  // Pitch and yaw are states only when something measures them (NHC or the odometer).
-  o.estimate_mounting = v.estimate_mounting && (v.non_holonomic || v.odometer.use);
-  o.mounting_pitch_std_rad = v.mounting_std_rad.y();
-  o.mounting_yaw_std_rad = v.mounting_std_rad.z();
-  o.lever_arm_b = v.lever_arm_b_m;
   return o;
 }
 
@@ -703,16 +681,16 @@ nlohmann::json FilterVehicleJson(const io::VehicleSettings& v, const filter::KfO
   }
   const filter::SensorRecord& r = f.sensors.back();
   j["mounting_rpy_deg"] = Deg3(r.value.mounting_rpy_rad);
-  j["mounting_estimated"] = o.vehicle.estimate_mounting;
-  if (o.vehicle.estimate_mounting) {
+  j["mounting_estimated"] = o.vehicle.MountingObserved();
+  if (o.vehicle.MountingObserved()) {
     // Roll is not a state: its std is the configured prior's.
     Vec3 sd = r.std.mounting_rpy_rad;
     sd.x() = v.mounting_std_rad.x();
     j["mounting_std_deg"] = Deg3(sd);
   }
-  if (o.vehicle.odometer) {
+  if (o.vehicle.odometer.use) {
     j["odometer_scale_ppm"] = r.value.odometer_scale * 1e6;
-    if (o.vehicle.odometer_scale_std > 0.0) j["odometer_scale_std_ppm"] = r.std.odometer_scale * 1e6;
+    if (o.vehicle.odometer.EstimateScale()) j["odometer_scale_std_ppm"] = r.std.odometer_scale * 1e6;
   }
   return j;
 }
@@ -856,16 +834,7 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
 
 std::vector<ins::StillInterval> DetectStillIntervals(const JobData& data) {
   const io::ProcessingConfig& c = data.config;
-  const io::StillDetectorSettings& sd = c.vehicle.still_detector;
-  ins::StillDetectorOptions o;
-  o.window_s = sd.window_s;
-  o.false_alarm_probability = sd.false_alarm_probability;
-  o.vibration_accel_mps2 = sd.vibration_accel_mps2;
-  o.vibration_gyro_rad_per_s = sd.vibration_gyro_rad_per_s;
-  o.vibration_min_hz = sd.vibration_min_hz;
-  o.min_still_s = sd.min_still_s;
-  o.max_speed_mps = sd.max_speed_mps;
-  o.max_still_odometer_mps = sd.max_still_odometer_mps;
+  ins::StillDetectorOptions o = c.vehicle.still_detector;
   o.llh = data.initial.llh;
   o.use_odometer = c.vehicle.odometer.use;
   imu::ImuNoise noise = c.noise;
@@ -950,9 +919,9 @@ nlohmann::json VehicleJson(const JobData& data) {
                       {"odometer", v.odometer.use},
                       {"estimate_mounting", v.estimate_mounting},
                       {"mounting_rpy_deg", Deg3(v.mounting_rpy_rad)},
-                      {"lever_arm_frd_m", nlohmann::json::array({v.lever_arm_b_m.x(),
-                                                                 v.lever_arm_b_m.y(),
-                                                                 v.lever_arm_b_m.z()})}};
+                      {"lever_arm_frd_m", nlohmann::json::array({v.constraint_point_b_m.x(),
+                                                                 v.constraint_point_b_m.y(),
+                                                                 v.constraint_point_b_m.z()})}};
   if (v.Still()) {
     j["still_intervals"] = {{"count", data.still_intervals.size()},
                             {"total_s", ins::TotalStillDuration(data.still_intervals)},

@@ -14,38 +14,13 @@ graph::SmootherOptions MakeOptions(const io::ProcessingConfig& c) {
   graph::SmootherOptions o;
   if (c.smoother.node_interval_s > 0.0) o.max_node_interval_s = c.smoother.node_interval_s;
   o.earth_rotation = c.smoother.earth_rotation;
-  switch (c.smoother.robust_loss) {
-    case io::RobustLoss::kNone: o.gnss_loss = graph::RobustLoss::kNone; break;
-    case io::RobustLoss::kHuber: o.gnss_loss = graph::RobustLoss::kHuber; break;
-    case io::RobustLoss::kCauchy: o.gnss_loss = graph::RobustLoss::kCauchy; break;
-  }
-  o.gnss_loss_scale = c.smoother.robust_loss_scale;
+  o.gnss_loss = c.smoother.gnss_loss;
   o.max_iterations = c.smoother.max_iterations;
   o.covariance = c.smoother.compute_covariance ? graph::CovarianceMethod::kBlockTridiagonal
                                                : graph::CovarianceMethod::kNone;
   // Land vehicles (graph/smoother.h VehicleConstraints): the still intervals come with the
   // job (JobData::still_intervals), the rest from the configuration.
-  const io::VehicleSettings& v = c.vehicle;
-  graph::VehicleConstraints& vc = o.vehicle;
-  vc.zero_velocity = v.zero_velocity;
-  vc.zero_velocity_std_mps = v.zero_velocity_std_mps;
-  vc.zero_velocity_interval_s = v.still_update_interval_s;
-  vc.zero_angular_rate = v.zero_angular_rate;
-  vc.zero_angular_rate_std_rad_per_s = v.zero_angular_rate_std_rad_per_s;
-  vc.still_margin_s = v.still_margin_s;
-  vc.non_holonomic = v.non_holonomic;
-  vc.nhc_lateral_std_mps = v.nhc_lateral_std_mps;
-  vc.nhc_vertical_std_mps = v.nhc_vertical_std_mps;
-  vc.nhc_interval_s = v.nhc_interval_s;
-  vc.odometer = v.odometer.use;
-  vc.odometer_std_mps = v.odometer.std_mps;
-  vc.odometer_interval_s = v.odometer.interval_s;
-  vc.estimate_odometer_scale = v.odometer.scale_std > 0.0;
-  if (vc.estimate_odometer_scale) vc.odometer_scale_std = v.odometer.scale_std;
-  vc.mounting_rpy_rad = v.mounting_rpy_rad;
-  vc.estimate_mounting = v.estimate_mounting;
-  vc.mounting_std_rad = v.mounting_std_rad;
-  vc.lever_arm_b = v.lever_arm_b_m;
+  static_cast<ins::VehicleModel&>(o.vehicle) = c.vehicle;
   return o;
 }
 
@@ -167,7 +142,7 @@ Solution RunSmoother(const JobData& data, const Solution& guess,
                         {"mounting_rpy_deg", Deg3(r.mounting_rpy_rad)},
                         {"mounting_estimated", vc.estimate_mounting && r.num_nhc + r.num_odometer > 0}};
     if (r.mounting_rpy_std_rad.allFinite()) v["mounting_std_deg"] = Deg3(r.mounting_rpy_std_rad);
-    if (vc.odometer) {
+    if (vc.odometer.use) {
       v["odometer_scale_ppm"] = r.odometer_scale * 1e6;
       if (std::isfinite(r.odometer_scale_std)) v["odometer_scale_std_ppm"] = r.odometer_scale_std * 1e6;
     }

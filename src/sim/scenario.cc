@@ -652,7 +652,7 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   odo.std_mps = od.NumberOr("std_mps", odo.std_mps, 0.0, 10.0, true);
   odo.scale = imu::PpmToUnit(od.NumberOr("scale_ppm", 0.0, -2e5, 2e5));
   odo.scale_std = imu::PpmToUnit(od.NumberOr("scale_std_ppm", 1e4, 0.0, 2e5));
-  odo.lever_arm_b_m = od.Vector("lever_arm_m", false, -10.0, 10.0).value_or(Vec3::Zero());
+  odo.constraint_point_b_m = od.Vector("lever_arm_m", false, -10.0, 10.0).value_or(Vec3::Zero());
   od.Finish();
 
   // Outages.
@@ -734,7 +734,7 @@ void SimulateOdometer(const ReferenceTrajectory& traj, const Scenario& sc, std::
     const Vec3 omega_eb_b =
         s.omega_nb_b + R_bn * earth::TransportRateNed(s.llh.x(), s.llh.z(), s.v_n);
     const Vec3 v_v = ins::ConstraintPointVelocityVehicle(s.R_nb, s.v_n, omega_eb_b,
-                                                         o.lever_arm_b_m,
+                                                         o.constraint_point_b_m,
                                                          sc.motion.imu_mounting_rpy_rad);
     const bool moving = v_v.norm() > OdometerSimSettings::kStillSpeedMps;
     (*ideal)[k].odometer_mps = moving ? v_v.x() : 0.0;
@@ -857,7 +857,7 @@ io::ProcessingConfig MakeProcessingConfig(const Scenario& sc, const SimulationDa
     c.vehicle.odometer.use = true;
     c.vehicle.odometer.std_mps = sc.odometer.std_mps;
     c.vehicle.odometer.scale_std = sc.odometer.scale_std;
-    c.vehicle.lever_arm_b_m = sc.odometer.lever_arm_b_m;
+    c.vehicle.constraint_point_b_m = sc.odometer.constraint_point_b_m;
   }
   for (const TimeSpan& w : d.outages) {
     c.outages.windows.push_back(io::OutageWindow{sc.start_sow + w.start_s, sc.start_sow + w.end_s});

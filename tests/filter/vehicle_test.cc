@@ -235,7 +235,7 @@ TEST(VehicleTest, ZuptAndNhcCutTheOutageDrift) {
     aided.vehicle.zero_angular_rate = true;
     aided.vehicle.non_holonomic = true;
     KfOptions odo = aided;
-    odo.vehicle.odometer = true;
+    odo.vehicle.odometer.use = true;
     const KfResult a = RunForwardKf(r.imu, r.gnss, r.init, noise, gnss_only);
     const KfResult b = RunForwardKf(r.imu, r.gnss, r.init, noise, aided);
     const KfResult c = RunForwardKf(r.imu, r.gnss, r.init, noise, odo);
@@ -277,11 +277,11 @@ TEST(VehicleTest, MountingAndOdometerScaleEstimated) {
     KfOptions o = LandOptions(truth);
     VehicleOptions& v = o.vehicle;
     v.still_intervals = KnownStill(truth, m);
-    v.zero_velocity = v.zero_angular_rate = v.non_holonomic = v.odometer = true;
+    v.zero_velocity = v.zero_angular_rate = v.non_holonomic = v.odometer.use = true;
     v.estimate_mounting = true;
-    v.mounting_pitch_std_rad = v.mounting_yaw_std_rad = 3.0 * math::kDegToRad;
-    v.odometer_scale_std = 0.05;
-    v.lever_arm_b = m.lever_arm_b;
+    v.mounting_std_rad.y() = v.mounting_std_rad.z() = 3.0 * math::kDegToRad;
+    v.odometer.scale_std = 0.05;
+    v.constraint_point_b_m = m.lever_arm_b;
     const KfResult kf = RunForwardKf(r.imu, r.gnss, r.init, noise, o);
     ASSERT_EQ(kf.state_size, kVehicleStates);
     const SensorRecord& last = kf.sensors.back();
@@ -299,7 +299,7 @@ TEST(VehicleTest, MountingAndOdometerScaleEstimated) {
       EXPECT_LT(std::abs(err(a)), 4.0 * last.std.mounting_rpy_rad(a)) << a;
     }
     EXPECT_LT(std::abs(last.value.odometer_scale - 0.02), 4.0 * last.std.odometer_scale);
-    EXPECT_LT(last.std.odometer_scale, 0.1 * v.odometer_scale_std);
+    EXPECT_LT(last.std.odometer_scale, 0.1 * v.odometer.scale_std);
 
     const RtsResult rts = RunRts(kf);
     const SensorRecord& first = rts.sensors.front();
@@ -409,12 +409,12 @@ TEST(VehicleTest, ConsistentWithAllUpdates) {
     KfOptions o = LandOptions(truth);
     VehicleOptions& v = o.vehicle;
     v.still_intervals = KnownStill(truth, m);
-    v.zero_velocity = v.zero_angular_rate = v.non_holonomic = v.odometer = true;
+    v.zero_velocity = v.zero_angular_rate = v.non_holonomic = v.odometer.use = true;
     v.estimate_mounting = true;
-    v.mounting_pitch_std_rad = v.mounting_yaw_std_rad = 3.0 * math::kDegToRad;
-    v.odometer_scale_std = 0.05;
-    v.odometer_std_mps = 0.05;
-    v.lever_arm_b = m.lever_arm_b;
+    v.mounting_std_rad.y() = v.mounting_std_rad.z() = 3.0 * math::kDegToRad;
+    v.odometer.scale_std = 0.05;
+    v.odometer.std_mps = 0.05;
+    v.constraint_point_b_m = m.lever_arm_b;
     const KfResult kf = RunForwardKf(r.imu, r.gnss, r.init, noise, o);
     for (double t : times) {
       const size_t k = StepAt(kf.rts, truth.nav.front().t_s + t);
@@ -456,8 +456,8 @@ TEST(VehicleTest, BadOptionsThrow) {
   v.mounting_rpy_rad.z() = std::nan("");
   EXPECT_THROW(run(v), Error);
   v = VehicleOptions{};
-  v.odometer = true;
-  v.odometer_scale_std = -1.0;
+  v.odometer.use = true;
+  v.odometer.scale_std = -1.0;
   EXPECT_THROW(run(v), Error);
 }
 

@@ -124,7 +124,7 @@ TEST(SmootherProblem, ZuptAndZaruAtTheNodesOfGivenStillIntervals) {
   in.still_intervals = std::vector<ins::StillInterval>{still};
   SmootherOptions opt;
   opt.vehicle.zero_velocity = true;
-  opt.vehicle.zero_velocity_interval_s = 0.0;
+  opt.vehicle.still_update_interval_s = 0.0;
   opt.vehicle.zero_angular_rate = true;
   SmootherProblem problem(in, opt);
   ASSERT_EQ(problem.result().still_intervals.size(), 1u);

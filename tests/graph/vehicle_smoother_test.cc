@@ -235,11 +235,13 @@ Drift Errors(const SmootherResult& r, const Generated& g, const Scenario& sc) {
 VehicleConstraints AllConstraints(const Scenario& sc, bool odometer) {
   VehicleConstraints vc;
   vc.zero_velocity = true;
+  vc.zero_velocity_std_mps = 0.01;
   vc.zero_angular_rate = true;
   vc.non_holonomic = true;
-  vc.odometer = odometer;
-  vc.odometer_std_mps = 0.05;
-  vc.lever_arm_b = sc.lever_arm_b;
+  vc.odometer.use = odometer;
+  vc.odometer.std_mps = 0.05;
+  vc.odometer.scale_std = 0.05;
+  vc.constraint_point_b_m = sc.lever_arm_b;
   vc.mounting_rpy_rad = sc.mounting_rpy;
   return vc;
 }
@@ -509,8 +511,8 @@ TEST(VehicleSmoother, RejectsUnusableVehicleOptions) {
   }
   {
     SmootherOptions opt;
-    opt.vehicle.odometer = true;
-    opt.vehicle.odometer_scale_std = std::nan("");
+    opt.vehicle.odometer.use = true;
+    opt.vehicle.odometer.scale_std = std::nan("");
     EXPECT_THROW(Smooth(g.input, opt), Error);
   }
   {

@@ -364,7 +364,7 @@ TEST(ObGinsConfigTest, ValuesAreConvertedToSi) {
   EXPECT_EQ(c.imu_columns, 8);
   EXPECT_TRUE(c.smoother.earth_rotation);
   ExpectVecNear(c.lever_arm_b_m, Vec3(-0.073, 0.302, 0.087));
-  ExpectVecNear(c.vehicle.lever_arm_b_m, Vec3(-0.64, -0.628, 2.122));
+  ExpectVecNear(c.vehicle.constraint_point_b_m, Vec3(-0.64, -0.628, 2.122));
   ExpectVecNear(c.vehicle.mounting_rpy_rad, Vec3(0, -0.30, -1.09) * kDeg);
   EXPECT_TRUE(c.vehicle.odometer.use);
   EXPECT_DOUBLE_EQ(c.vehicle.odometer.std_mps, 0.05);
@@ -384,7 +384,7 @@ TEST(ObGinsConfigTest, ValuesAreConvertedToSi) {
   EXPECT_EQ(c.outages.periodic_duration_s, 60.0);
   EXPECT_EQ(c.outages.period_s, 150.0);
   EXPECT_EQ(c.gnss_threshold_m, 0.2);
-  EXPECT_EQ(c.smoother.robust_loss, RobustLoss::kHuber);
+  EXPECT_EQ(c.smoother.gnss_loss.loss, RobustLoss::kHuber);
   // No std keys in OB_GINS: documented defaults, biases from the noise model.
   const InitialStd defaults;
   ExpectVecNear(c.initial_std.position_ned_m, defaults.position_ned_m);
@@ -481,8 +481,8 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   c.filter.run_rts = false;
   c.smoother.enabled = false;
   c.smoother.node_interval_s = 0.5;
-  c.smoother.robust_loss = RobustLoss::kCauchy;
-  c.smoother.robust_loss_scale = 2.5;
+  c.smoother.gnss_loss.loss = RobustLoss::kCauchy;
+  c.smoother.gnss_loss.scale_sigma = 2.5;
   c.smoother.earth_rotation = false;
   c.smoother.init_from = SmootherInit::kKf;
   c.smoother.max_iterations = 17;
@@ -500,7 +500,7 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   v.nhc_lateral_std_mps = 0.01 + 0.3 * u(rng);
   v.nhc_vertical_std_mps = 0.01 + 0.3 * u(rng);
   v.nhc_interval_s = 0.5 * u(rng);
-  v.lever_arm_b_m = vec(1.0);
+  v.constraint_point_b_m = vec(1.0);
   v.mounting_rpy_rad = vec(0.01);
   v.estimate_mounting = u(rng) < 0.5;
   v.mounting_std_rad = vec(0.1).cwiseAbs() + Vec3::Constant(0.001);
@@ -508,7 +508,7 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   v.odometer.std_mps = 0.01 + u(rng);
   v.odometer.interval_s = 0.5 * u(rng);
   v.odometer.scale_std = 1e-4 * u(rng);
-  StillDetectorSettings& d = v.still_detector;
+  ins::StillDetectorOptions& d = v.still_detector;
   d.window_s = 0.1 + 2.0 * u(rng);
   d.false_alarm_probability = 1e-6 + 0.1 * u(rng);
   d.vibration_accel_mps2 = u(rng);
@@ -601,8 +601,8 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     EXPECT_EQ(b.filter.run_rts, a.filter.run_rts);
     EXPECT_EQ(b.smoother.enabled, a.smoother.enabled);
     EXPECT_EQ(b.smoother.node_interval_s, a.smoother.node_interval_s);
-    EXPECT_EQ(b.smoother.robust_loss, a.smoother.robust_loss);
-    EXPECT_EQ(b.smoother.robust_loss_scale, a.smoother.robust_loss_scale);
+    EXPECT_EQ(b.smoother.gnss_loss.loss, a.smoother.gnss_loss.loss);
+    EXPECT_EQ(b.smoother.gnss_loss.scale_sigma, a.smoother.gnss_loss.scale_sigma);
     EXPECT_EQ(b.smoother.earth_rotation, a.smoother.earth_rotation);
     EXPECT_EQ(b.smoother.init_from, a.smoother.init_from);
     EXPECT_EQ(b.smoother.max_iterations, a.smoother.max_iterations);
@@ -620,7 +620,7 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     EXPECT_NEAR(vb.nhc_lateral_std_mps, va.nhc_lateral_std_mps, 1e-15);
     EXPECT_NEAR(vb.nhc_vertical_std_mps, va.nhc_vertical_std_mps, 1e-15);
     EXPECT_NEAR(vb.nhc_interval_s, va.nhc_interval_s, 1e-15);
-    ExpectVecNear(vb.lever_arm_b_m, va.lever_arm_b_m);
+    ExpectVecNear(vb.constraint_point_b_m, va.constraint_point_b_m);
     ExpectVecNear(vb.mounting_rpy_rad, va.mounting_rpy_rad);
     EXPECT_EQ(vb.estimate_mounting, va.estimate_mounting);
     ExpectVecNear(vb.mounting_std_rad, va.mounting_std_rad);
@@ -628,7 +628,7 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     EXPECT_NEAR(vb.odometer.std_mps, va.odometer.std_mps, 1e-15);
     EXPECT_NEAR(vb.odometer.interval_s, va.odometer.interval_s, 1e-15);
     EXPECT_NEAR(vb.odometer.scale_std, va.odometer.scale_std, 1e-18);
-    const StillDetectorSettings &da = va.still_detector, &db = vb.still_detector;
+    const ins::StillDetectorOptions &da = va.still_detector, &db = vb.still_detector;
     EXPECT_NEAR(db.window_s, da.window_s, 1e-15);
     EXPECT_NEAR(db.false_alarm_probability, da.false_alarm_probability, 1e-18);
     EXPECT_NEAR(db.vibration_accel_mps2, da.vibration_accel_mps2, 1e-15);

@@ -90,7 +90,7 @@ TEST(VehicleConfig, SectionIsReadInSi) {
   EXPECT_DOUBLE_EQ(v.nhc_lateral_std_mps, 0.05);
   EXPECT_DOUBLE_EQ(v.nhc_vertical_std_mps, 0.15);
   EXPECT_DOUBLE_EQ(v.nhc_interval_s, 0.25);
-  EXPECT_EQ(v.lever_arm_b_m, Vec3(-1.2, 0.1, 0.6));
+  EXPECT_EQ(v.constraint_point_b_m, Vec3(-1.2, 0.1, 0.6));
   EXPECT_LT((v.mounting_rpy_rad - Vec3(0.5, 1.0, -2.0) * kDeg).norm(), 1e-16);
   EXPECT_TRUE(v.estimate_mounting);
   EXPECT_LT((v.mounting_std_rad - Vec3::Constant(3.0 * kDeg)).norm(), 1e-16);
@@ -195,7 +195,7 @@ TEST(VehicleConfig, LegacyOdometerSectionIsReadWithAWarning) {
   EXPECT_TRUE(c.vehicle.odometer.use);
   EXPECT_DOUBLE_EQ(c.vehicle.odometer.std_mps, 0.2);
   EXPECT_NEAR(c.vehicle.odometer.scale_std, 1e-4, 1e-18);
-  EXPECT_EQ(c.vehicle.lever_arm_b_m, Vec3(1, 2, 3));
+  EXPECT_EQ(c.vehicle.constraint_point_b_m, Vec3(1, 2, 3));
   EXPECT_LT((c.vehicle.mounting_rpy_rad - Vec3(0, 0, 4 * kDeg)).norm(), 1e-16);
   ASSERT_EQ(c.warnings.size(), 1u);
   EXPECT_THAT(c.warnings[0], HasSubstr("read as 'vehicle.odometer'"));

@@ -80,7 +80,7 @@ TEST(OdometerScenario, KeysAreReadInSi) {
   EXPECT_DOUBLE_EQ(sc.odometer.std_mps, 0.03);
   EXPECT_NEAR(sc.odometer.scale, 8e-3, 1e-18);
   EXPECT_NEAR(sc.odometer.scale_std, 1.5e-2, 1e-18);
-  EXPECT_EQ(sc.odometer.lever_arm_b_m, Vec3(-0.8, 0.3, 0.5));
+  EXPECT_EQ(sc.odometer.constraint_point_b_m, Vec3(-0.8, 0.3, 0.5));
   const Scenario none = Parse("");
   EXPECT_FALSE(none.odometer.enabled);
   const OdometerSimSettings d;
@@ -91,7 +91,7 @@ TEST(OdometerScenario, KeysAreReadInSi) {
   EXPECT_TRUE(defaults.odometer.enabled);
   EXPECT_EQ(defaults.odometer.scale, 0.0);
   EXPECT_NEAR(defaults.odometer.scale_std, 0.01, 1e-18);
-  EXPECT_EQ(defaults.odometer.lever_arm_b_m, Vec3::Zero());
+  EXPECT_EQ(defaults.odometer.constraint_point_b_m, Vec3::Zero());
 }
 
 TEST(OdometerScenario, BadValuesNameFileLineAndKey) {
@@ -132,7 +132,7 @@ TEST(OdometerSimulation, TrueColumnIsTheConstraintPointForwardSpeed) {
   const SimulationData d = Simulate(sc);
   const ReferenceTrajectory traj(sc.motion, sc.trajectory_step_s, 1.0);
   const Mat3 R_vb = math::DcmFromEuler(sc.motion.imu_mounting_rpy_rad);
-  const Vec3 l = sc.odometer.lever_arm_b_m;
+  const Vec3 l = sc.odometer.constraint_point_b_m;
   const double h = 1e-3;
   double worst = 0.0, max_lever_effect = 0.0;
   int moving = 0;
@@ -252,7 +252,7 @@ TEST(OdometerSimulation, WrittenFilesAndConfigRoundTrip) {
   EXPECT_TRUE(c.vehicle.odometer.use);
   EXPECT_DOUBLE_EQ(c.vehicle.odometer.std_mps, 0.03);
   EXPECT_NEAR(c.vehicle.odometer.scale_std, 1.5e-2, 1e-15);
-  EXPECT_EQ(c.vehicle.lever_arm_b_m, Vec3(-0.8, 0.3, 0.5));
+  EXPECT_EQ(c.vehicle.constraint_point_b_m, Vec3(-0.8, 0.3, 0.5));
   EXPECT_FALSE(c.vehicle.non_holonomic);  // only the odometer until --vehicle car
   io::ApplyVehiclePreset("car", &c);
   EXPECT_TRUE(c.vehicle.odometer.use);
@@ -288,7 +288,7 @@ TEST(OdometerScenario, ShippedOdometerScenarioDiffersFromItsBaseOnlyByTheOdomete
   EXPECT_EQ(a.gnss.lever_arm_b_m, b.gnss.lever_arm_b_m);
   // The constraint point must not sit ahead of or behind the IMU: the simulated car moves
   // the IMU centre without side slip, so a forward lever arm would slide sideways in turns.
-  EXPECT_EQ(b.odometer.lever_arm_b_m.x(), 0.0);
+  EXPECT_EQ(b.odometer.constraint_point_b_m.x(), 0.0);
 }
 
 }  // namespace

@@ -56,6 +56,7 @@
 #include <Eigen/Core>
 
 #include "memsgins/imu/error_model.h"
+#include "memsgins/ins/models.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/ins/strapdown.h"
 
@@ -114,7 +115,7 @@ struct PropagationPiece {
   double dt_s = 0.0;
 };
 
-enum class Discretization { kRectangular, kTrapezoidal };
+using ins::Discretization;  // ins/models.h
 
 // Continuous process-noise densities per state group (variance per second), derived from
 // imu::ImuNoise: ARW^2, VRW^2, and for a first-order Gauss-Markov sensor error

@@ -54,20 +54,11 @@
 
 namespace memsgins::filter {
 
-// The seed paper's three experiments.
-enum class KfMode {
-  kInsOnly,            // no GNSS update at all: the covariance only grows
-  kGnssUncompensated,  // GNSS updates; sensor errors neither estimated nor removed
-                       // (their nominal values are forced to zero, their states frozen)
-  kGnssCompensated,    // GNSS updates; biases (and optional scale factors) estimated. The
-                       // pipeline removes the deterministic calibration errors beforehand.
-};
+// The seed paper's three experiments (ins/models.h AidingMode).
+using KfMode = ins::AidingMode;
 
 // A time window [start_s, end_s] whose GNSS epochs are not used (a blockage).
-struct OutageWindow {
-  double start_s = 0.0;
-  double end_s = 0.0;
-};
+using OutageWindow = ins::TimeWindow;
 
 struct KfOptions {
   KfMode mode = KfMode::kGnssCompensated;

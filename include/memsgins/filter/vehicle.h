@@ -52,44 +52,21 @@
 #include <vector>
 
 #include "memsgins/filter/error_state.h"
+#include "memsgins/ins/models.h"
 #include "memsgins/ins/still_detector.h"
 
 namespace memsgins::filter {
 
-struct VehicleOptions {
+// The land-vehicle model (ins/models.h, shared with the smoother and the configuration) and
+// the still intervals it applies in. With estimate_mounting the pitch and yaw are states only
+// when something measures them (VehicleModel::MountingObserved).
+struct VehicleOptions : ins::VehicleModel {
   // Still intervals, sorted by time (e.g. ins::DetectStill(...).intervals; only their times
   // are used).
   std::vector<ins::StillInterval> still_intervals;
-  double still_margin_s = 0.3;
 
-  bool zero_velocity = false;
-  double zero_velocity_std_mps = 0.02;
-  bool zero_angular_rate = false;
-  double zero_angular_rate_std_rad_per_s = 1e-4;  // 20 deg/h, on top of arw^2 / T
-  double still_update_interval_s = 0.1;           // ZUPT and ZARU
-
-  bool non_holonomic = false;
-  double nhc_lateral_std_mps = 0.1;
-  double nhc_vertical_std_mps = 0.1;
-  double nhc_interval_s = 0.1;
-
-  bool odometer = false;
-  double odometer_std_mps = 0.1;
-  double odometer_interval_s = 0.1;
-  double odometer_scale = 0.0;      // initial value of s [-]
-  double odometer_scale_std = 0.0;  // its std; > 0 estimates it (27 states)
-  double odometer_scale_rw = 0.0;   // random-walk density [1/sqrt(s)]
-
-  Vec3 mounting_rpy_rad = Vec3::Zero();                 // IMU -> vehicle (OB_GINS bodyangle)
-  bool estimate_mounting = false;                       // pitch and yaw as states (27 states)
-  double mounting_pitch_std_rad = 0.08726646259971647;  // 5 deg
-  double mounting_yaw_std_rad = 0.08726646259971647;
-  Vec3 lever_arm_b = Vec3::Zero();  // IMU centre -> constraint point, body FRD [m]
-
-  // Any update enabled.
-  bool Any() const { return zero_velocity || zero_angular_rate || non_holonomic || odometer; }
   // The mounting or the odometer scale is estimated: the 27-state layout.
-  bool NeedsStates() const { return estimate_mounting || (odometer && odometer_scale_std > 0.0); }
+  bool NeedsStates() const { return MountingObserved() || odometer.EstimateScale(); }
 };
 
 // v_v of the constraint point and its Jacobians (file comment). J_mount has the columns of

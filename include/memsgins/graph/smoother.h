@@ -26,7 +26,6 @@
 
 #include <limits>
 #include <optional>
-#include <string>
 #include <functional>
 #include <string>
 #include <vector>
@@ -35,6 +34,7 @@
 #include "memsgins/imu/imu_sample.h"
 #include "memsgins/imu/imu_source.h"
 #include "memsgins/ins/measurements.h"
+#include "memsgins/ins/models.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/ins/still_detector.h"
 
@@ -44,22 +44,23 @@ using math::Vec3;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-enum class RobustLoss { kNone, kHuber, kCauchy };
+using ins::RobustLoss;  // ins/models.h
 enum class CovarianceMethod {
   kNone,
   kBlockTridiagonal,  // exact marginals of the chain's block-tridiagonal J^T J (fast)
   kCeresSparseQr,     // ceres::Covariance, SPARSE_QR on SuiteSparse (slow; a cross-check)
 };
 
-// Land-vehicle constraints (factors.h has the equations). All off by default.
+// Land-vehicle constraints: the model both estimators share (ins/models.h VehicleModel), as
+// the smoother applies it (factors.h has the equations). All off by default.
 //  - Zero velocity (ZUPT): v_e = 0 at every node inside a still interval, std per ECEF axis,
-//    and between the nodes every zero_velocity_interval_s (ZeroVelocityIntervalFactor), so
+//    and between the nodes every still_update_interval_s (ZeroVelocityIntervalFactor), so
 //    that a stop carries the information of the KF's updates at that interval.
 //  - Zero angular rate (ZARU): R_eb unchanged between consecutive nodes of one still
 //    interval (the attitude change is the Earth's rotation only), std on the mean rate.
 //  - Still intervals: SmootherInput::still_intervals when given (e.g. the pipeline's
-//    ins::DetectStill), else detected inside Smooth with ins::DetectStill and the options
-//    below on the IMU less the initial guess's biases (so give the guess the KF's biases),
+//    ins::DetectStill), else detected inside Smooth with ins::DetectStill and
+//    VehicleModel::still_detector on the IMU less the initial guess's biases (so give the guess the KF's biases),
 //    the detector's bias prior widened by the node prior's bias std.
 //    Either way each interval is shrunk by still_margin_s at both ends (a gentle start is
 //    seen by the IMU only once the vehicle moves: the detection may run a few tenths of a
@@ -72,10 +73,11 @@ enum class CovarianceMethod {
 //    the KF's 10 Hz updates with the same std (session measurements: the smoother's outage
 //    drift with NHC 1.5x that of RTS; with the interval factors the two agree).
 //  - Odometer: at every node without a ZUPT (and between the nodes every
-//    odometer_interval_s, as for NHC), the constraint point's forward speed equals (1 + s)
+//    odometer.interval_s, as for NHC), the constraint point's forward speed equals (1 + s)
 //    times the wheel speed (ImuSample::odometer_mps averaged over the records ending within
-//    +-measurement_window_s / 2 of the time), s a scale-factor error estimated with a prior
-//    N(odometer_scale, odometer_scale_std^2).
+//    +-measurement_window_s / 2 of the time), s a scale-factor error: estimated with a prior
+//    N(odometer.scale, odometer.scale_std^2) when odometer.scale_std > 0, else held at
+//    odometer.scale.
 //  - Mounting: R_vb from mounting_rpy_rad (IMU -> vehicle, ZYX roll, pitch, yaw), held fixed
 //    or estimated (one block for the whole mission, prior N(mounting_rpy_rad,
 //    mounting_std_rad^2)). Forward motion makes pitch and yaw observable; roll is not (it
@@ -83,34 +85,11 @@ enum class CovarianceMethod {
 //    zero), so its estimate and std are those of the prior. With a wrong roll the pitch and
 //    yaw estimates still give the right forward axis (they absorb the second-order
 //    roll x pitch / roll x yaw coupling of the Euler angles).
-//  - lever_arm_b: IMU centre -> constraint point (rear axle middle for a car), body FRD [m].
+//  - constraint_point_b_m: IMU centre -> constraint point (rear axle middle for a car), body
+//    FRD [m].
 // The gyro rate for the lever-arm term w x l is the mean over the same records as the wheel
 // speed, less the node's initial bias guess and the Earth rate.
-struct VehicleConstraints {
-  bool zero_velocity = false;
-  double zero_velocity_std_mps = 0.01;
-  double zero_velocity_interval_s = 0.1;  // also between the nodes every this (0: nodes only)
-  bool zero_angular_rate = false;
-  double zero_angular_rate_std_rad_per_s = 1e-4;  // 20 deg/h
-  ins::StillDetectorOptions still_detector;
-  double still_margin_s = 0.3;
-
-  bool non_holonomic = false;
-  double nhc_lateral_std_mps = 0.1;
-  double nhc_vertical_std_mps = 0.1;
-  double nhc_interval_s = 0.1;  // one NHC measurement per this interval (see above)
-
-  bool odometer = false;
-  double odometer_std_mps = 0.1;
-  double odometer_interval_s = 0.1;  // likewise for the odometer
-  double odometer_scale = 0.0;  // initial value and prior mean of s [-]
-  double odometer_scale_std = 0.05;
-  bool estimate_odometer_scale = true;  // false: s held at odometer_scale
-
-  Vec3 mounting_rpy_rad = Vec3::Zero();
-  bool estimate_mounting = false;
-  Vec3 mounting_std_rad = Vec3::Constant(0.08726646259971647);  // 5 deg prior per angle
-  Vec3 lever_arm_b = Vec3::Zero();
+struct VehicleConstraints : ins::VehicleModel {
   double measurement_window_s = 0.1;
 };
 
@@ -133,8 +112,7 @@ struct SmootherOptions {
   double min_gyro_bias_rw = 1e-11;
   double min_accel_bias_rw = 1e-9;
   // GNSS robust loss, its scale in whitened units (sigmas).
-  RobustLoss gnss_loss = RobustLoss::kNone;
-  double gnss_loss_scale = 3.0;
+  ins::RobustKernel gnss_loss;
   // Re-preintegration when |b_node - b_linearisation| exceeds these (max over axes).
   double repropagate_gyro_bias_rad_per_s = 1e-3;
   double repropagate_accel_bias_mps2 = 0.1;

@@ -13,7 +13,7 @@
 
 #include "memsgins/imu/error_model.h"
 #include "memsgins/ins/alignment.h"
-#include "memsgins/ins/still_detector.h"
+#include "memsgins/ins/models.h"
 #include "memsgins/io/imu_csv.h"
 #include "memsgins/math/so3.h"
 
@@ -107,10 +107,7 @@ struct OutputSettings {
   bool kml_outages = true;     // the GNSS outages as separate, highlighted tracks
 };
 
-struct OutageWindow {
-  double start_s = 0.0;
-  double end_s = 0.0;
-};
+using OutageWindow = ins::TimeWindow;
 
 // GNSS outages imposed on the data: explicit windows plus, when period_s > 0, one outage of
 // periodic_duration_s every period_s seconds from periodic_start_s on (OB_GINS's
@@ -122,8 +119,10 @@ struct OutageSettings {
   double period_s = 0.0;  // 0 = no periodic outages
 };
 
-enum class FilterMode { kInsOnly, kGnssUncompensated, kGnssCompensated };
-enum class Discretization { kRectangular, kTrapezoidal };
+// The models both estimators share (ins/models.h).
+using FilterMode = ins::AidingMode;
+using ins::Discretization;
+using ins::RobustLoss;
 
 struct FilterSettings {
   FilterMode mode = FilterMode::kGnssCompensated;
@@ -138,14 +137,12 @@ struct FilterSettings {
   bool run_rts = true;
 };
 
-enum class RobustLoss { kNone, kHuber, kCauchy };
 enum class SmootherInit { kKf, kRts };
 
 struct SmootherSettings {
   bool enabled = true;
   double node_interval_s = 0.0;  // 0 = a node at every GNSS epoch
-  RobustLoss robust_loss = RobustLoss::kNone;
-  double robust_loss_scale = 1.0;  // in units of the whitened residual (sigma)
+  ins::RobustKernel gnss_loss;  // robust_loss, robust_loss_scale
   bool earth_rotation = true;
   SmootherInit init_from = SmootherInit::kRts;
   int max_iterations = 50;
@@ -167,59 +164,10 @@ struct AlignmentSettings {
   double course_model_std_rad = ins::AlignmentOptions{}.course_model_std_rad;
 };
 
-// Wheel speed from the IMU file's odometer column(s) (imu_columns 8 or 9).
-struct OdometerSettings {
-  bool use = false;          // the IMU file has wheel-speed columns and they are used
-  double std_mps = 0.1;      // forward-speed std of one update
-  double interval_s = 0.1;   // KF update interval (0 = every IMU epoch)
-  double scale_std = 0.0;    // prior std of the scale-factor error, dimensionless; 0 = held at 0
-};
-
-// Overrides of the still detector (ins/still_detector.h; the defaults are its own).
-struct StillDetectorSettings {
-  double window_s = ins::StillDetectorOptions{}.window_s;
-  double false_alarm_probability = ins::StillDetectorOptions{}.false_alarm_probability;
-  // Engine vibration accepted as still: RMS per axis, and its lowest frequency.
-  double vibration_accel_mps2 = ins::StillDetectorOptions{}.vibration_accel_mps2;
-  double vibration_gyro_rad_per_s = ins::StillDetectorOptions{}.vibration_gyro_rad_per_s;
-  double vibration_min_hz = ins::StillDetectorOptions{}.vibration_min_hz;
-  double min_still_s = ins::StillDetectorOptions{}.min_still_s;
-  // Velocity veto: a record where the first-pass (GNSS-aided) solution moves faster than
-  // this, beyond 3 of its std, is not still.
-  double max_speed_mps = ins::StillDetectorOptions{}.max_speed_mps;
-  // Odometer veto (with odometer.use): a record whose wheel speed exceeds this in magnitude
-  // is not still.
-  double max_still_odometer_mps = ins::StillDetectorOptions{}.max_still_odometer_mps;
-};
-
-// Land-vehicle constraints (filter/vehicle.h, graph/smoother.h), all off by default. The
-// vehicle frame is forward-right-down along the vehicle; the IMU body sits in it with
-// R_vb = DcmFromEuler(mounting_rpy_rad); the constraint point (rear-axle middle, the
-// odometer wheel) is at lever_arm_b_m from the IMU centre. CLI: --vehicle car | none.
-struct VehicleSettings {
-  bool zero_velocity = false;  // ZUPT inside the detected still intervals
-  double zero_velocity_std_mps = 0.02;
-  bool zero_angular_rate = false;  // ZARU inside the still intervals
-  double zero_angular_rate_std_rad_per_s = 1e-4;
-  double still_update_interval_s = 0.1;  // KF interval of ZUPT / ZARU
-  double still_margin_s = 0.3;           // still intervals shrunk by this at both ends
-
-  bool non_holonomic = false;  // NHC: no lateral / vertical velocity at the constraint point
-  double nhc_lateral_std_mps = 0.1;
-  double nhc_vertical_std_mps = 0.1;
-  double nhc_interval_s = 0.1;  // interval of the KF updates and of the smoother's factors
-
-  Vec3 lever_arm_b_m = Vec3::Zero();     // IMU centre -> constraint point, body FRD [m]
-  Vec3 mounting_rpy_rad = Vec3::Zero();  // IMU-to-vehicle angles (OB_GINS bodyangle)
-  bool estimate_mounting = false;        // pitch and yaw estimated (roll is not observable)
-  Vec3 mounting_std_rad = Vec3::Constant(0.08726646259971647);  // their prior std (5 deg)
-
-  OdometerSettings odometer;
-  StillDetectorSettings still_detector;
-
-  bool Still() const { return zero_velocity || zero_angular_rate; }
-  bool Any() const { return Still() || non_holonomic || odometer.use; }
-};
+// Land-vehicle constraints (ins/models.h VehicleModel, which both estimators embed), all off
+// by default; the odometer reads the IMU file's wheel-speed column(s) (imu_columns 8 or 9).
+// CLI: --vehicle car | none.
+using VehicleSettings = ins::VehicleModel;
 
 struct ProcessingConfig {
   ConfigKind kind = ConfigKind::kMemsgins;

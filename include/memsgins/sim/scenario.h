@@ -40,7 +40,7 @@ struct OdometerSimSettings {
   double std_mps = 0.02;
   double scale = 0.0;        // s, dimensionless (0.01: the wheel reads 1/1.01 of the speed)
   double scale_std = 0.01;   // prior std of s written into config.yaml (0: s held at 0)
-  Vec3 lever_arm_b_m = Vec3::Zero();  // IMU centre -> constraint point, body FRD [m]
+  Vec3 constraint_point_b_m = Vec3::Zero();  // IMU centre -> constraint point, body FRD [m]
 };
 
 // 1-sigma of the initial-state errors drawn for the processing configuration.
@@ -110,8 +110,8 @@ SimulationData Simulate(const Scenario& scenario, std::optional<std::uint64_t> s
 // imu.txt, gnss.txt, truth.nav, truth_imu_errors.txt and out_dir/output; initial state and
 // std; noise from imu::NoiseFromModel; lever arm; outage windows in GPS seconds; the true
 // deterministic errors as calibration when scenario.write_calibration; with the odometer:
-// imu_columns 8, vehicle.odometer in use with its std and scale prior, and its lever arm as
-// vehicle.lever_arm_b_m).
+// imu_columns 8, vehicle.odometer in use with its std and scale prior, and its constraint
+// point as vehicle.constraint_point_b_m).
 io::ProcessingConfig MakeProcessingConfig(const Scenario& scenario, const SimulationData& data,
                                           const std::string& out_dir);
 
