@@ -44,12 +44,7 @@ void CheckOptions(const KfOptions& o, const imu::ImuNoise& noise) {
   if (!std::isfinite(o.covariance_interval_s)) {
     throw Error("KF options: covariance_interval_s must be finite");
   }
-  if (!(o.min_gnss_std_m > 0.0) || !std::isfinite(o.min_gnss_std_m)) {
-    throw Error("KF options: min_gnss_std_m must be positive and finite");
-  }
-  if (!std::isfinite(o.gating_probability)) {
-    throw Error("KF options: gating_probability must be finite");
-  }
+  ins::ValidateGnssModel(o.gnss, "KF options");
   for (const OutageWindow& w : o.gnss_outages) {
     if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s) || w.end_s < w.start_s) {
       throw Error("KF options: GNSS outage window must have finite start <= end");
@@ -333,7 +328,7 @@ void ForwardFilter<N>::Initialise(const KfInit& init, const imu::ImuNoise& noise
     frozen_[i] = i >= kNavStates && var0(i) == 0.0 && q_diag(i) == 0.0;
   }
 
-  const double p = opt_.gating_probability;
+  const double p = opt_.gnss.gating_probability;
   gate_nis_ = (p > 0.0 && p < 1.0) ? math::ChiSquareQuantile(p, 3.0) : kInf;
   for (int m = 1; m <= 3; ++m) {
     gate_vehicle_[m] = (p > 0.0 && p < 1.0) ? math::ChiSquareQuantile(p, m) : kInf;
@@ -517,7 +512,7 @@ void ForwardFilter<N>::ProcessGnss(size_t index) {
   const Vec3 z_ned = earth::NedOffset(nav_.llh, g.llh);  // antenna fix, NED at the IMU
   const Vec3 y = z_ned - R_nb_ * lever;
   const Eigen::Matrix<double, 3, N> H = GnssPositionJacobian<N>(R_nb_, lever);
-  const Vec3 sd = g.std_ned_m.cwiseMax(opt_.min_gnss_std_m);
+  const Vec3 sd = g.std_ned_m.cwiseMax(opt_.gnss.min_std_m);
   const Mat3 R = sd.cwiseAbs2().asDiagonal();
   UpdateResult<N, 3> inno = Innovation<N, 3>(P_, H, y, R);
   if (!inno.ok) {
@@ -530,8 +525,8 @@ void ForwardFilter<N>::ProcessGnss(size_t index) {
   stat.nis = inno.nis;
   stat.normalized = y.cwiseQuotient(inno.S.diagonal().cwiseSqrt()).template cast<float>();
   if (inno.nis > gate_nis_) {
-    if (opt_.max_consecutive_rejections <= 0 ||
-        consecutive_rejections_ < opt_.max_consecutive_rejections) {
+    if (opt_.gnss.max_consecutive_rejections <= 0 ||
+        consecutive_rejections_ < opt_.gnss.max_consecutive_rejections) {
       ++consecutive_rejections_;
       stat.status = GnssStatus::kRejected;
       ++gs.rejected;

@@ -120,7 +120,7 @@ void ValidateInput(const SmootherInput& in, const SmootherOptions& opt,
   if (!(opt.min_gyro_bias_rw > 0.0) || !(opt.min_accel_bias_rw > 0.0)) {
     throw Error("smoother: the bias random-walk floors must be positive");
   }
-  ins::ValidateRobustKernel(opt.gnss_loss, "smoother: GNSS loss");
+  ins::ValidateGnssModel(opt.gnss, "smoother");
   const VehicleConstraints& vc = opt.vehicle;
   ins::ValidateVehicleModel(vc, "smoother");
   if (!(vc.measurement_window_s >= 0.0 && std::isfinite(vc.measurement_window_s))) {
@@ -327,10 +327,10 @@ SmootherProblem::SmootherProblem(const SmootherInput& input, const SmootherOptio
       problem_(ProblemOptions()) {
   ValidateInput(input_, options_, *source_);
   Preintegrate();
-  if (options_.gnss_loss.loss == RobustLoss::kHuber) {
-    gnss_loss_ = std::make_unique<ceres::HuberLoss>(options_.gnss_loss.scale_sigma);
-  } else if (options_.gnss_loss.loss == RobustLoss::kCauchy) {
-    gnss_loss_ = std::make_unique<ceres::CauchyLoss>(options_.gnss_loss.scale_sigma);
+  if (options_.gnss.loss.loss == RobustLoss::kHuber) {
+    gnss_loss_ = std::make_unique<ceres::HuberLoss>(options_.gnss.loss.scale_sigma);
+  } else if (options_.gnss.loss.loss == RobustLoss::kCauchy) {
+    gnss_loss_ = std::make_unique<ceres::CauchyLoss>(options_.gnss.loss.scale_sigma);
   }
   AddParameterBlocks();
   Eigen::Map<Vec3>{mounting_} = options_.vehicle.mounting_rpy_rad;

@@ -49,4 +49,14 @@ void ValidateRobustKernel(const RobustKernel& k, const std::string& what) {
   }
 }
 
+void ValidateGnssModel(const GnssModel& g, const std::string& what) {
+  if (!PositiveFinite(g.min_std_m)) {
+    throw Error(what + ": the GNSS std floor min_std_m must be positive and finite");
+  }
+  if (!std::isfinite(g.gating_probability)) {
+    throw Error(what + ": the GNSS gating_probability must be finite");
+  }
+  ValidateRobustKernel(g.loss, what + ": GNSS loss");
+}
+
 }  // namespace memsgins::ins

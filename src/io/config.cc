@@ -514,7 +514,7 @@ void ReadKfGins(Document& doc, ProcessingConfig* c) {
   c->filter.estimate_scale_factors = true;
   c->filter.discretization = Discretization::kRectangular;
   c->filter.covariance_interval_s = 0.0;
-  c->filter.gating_probability = 0.0;
+  c->gnss_model.gating_probability = 0.0;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -611,8 +611,8 @@ void ReadObGins(Document& doc, ProcessingConfig* c) {
   c->gnss_threshold_m = r.Number("gnssthreshold", WithInfinity(Positive())).value_or(kInf);
 
   // What OB_GINS does: Huber loss of scale 1 on the GNSS factors; no scale-factor states.
-  c->smoother.gnss_loss.loss = RobustLoss::kHuber;
-  c->smoother.gnss_loss.scale_sigma = 1.0;
+  c->gnss_model.loss.loss = RobustLoss::kHuber;
+  c->gnss_model.loss.scale_sigma = 1.0;
   c->filter.estimate_scale_factors = false;
 }
 

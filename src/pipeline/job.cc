@@ -636,7 +636,7 @@ filter::KfOptions MakeKfOptions(const io::ProcessingConfig& c) {
   o.estimate_scale_factors = c.filter.estimate_scale_factors;
   o.estimate_lever_arm = c.filter.estimate_lever_arm;
   o.covariance_interval_s = c.filter.covariance_interval_s;
-  o.gating_probability = c.filter.gating_probability;
+  o.gnss = c.gnss_model;
   o.store_for_rts = true;
   return o;
 }

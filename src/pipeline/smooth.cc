@@ -14,7 +14,7 @@ graph::SmootherOptions MakeOptions(const io::ProcessingConfig& c) {
   graph::SmootherOptions o;
   if (c.smoother.node_interval_s > 0.0) o.max_node_interval_s = c.smoother.node_interval_s;
   o.earth_rotation = c.smoother.earth_rotation;
-  o.gnss_loss = c.smoother.gnss_loss;
+  o.gnss = c.gnss_model;
   o.max_iterations = c.smoother.max_iterations;
   o.covariance = c.smoother.compute_covariance ? graph::CovarianceMethod::kBlockTridiagonal
                                                : graph::CovarianceMethod::kNone;

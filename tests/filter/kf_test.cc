@@ -177,7 +177,7 @@ TEST(KfTest, GatingRejectsInjectedOutlierAndListsIt) {
   EXPECT_LT((e - e_clean).norm(), 0.5);
   // Without the gate the same outlier pulls the solution by metres.
   KfOptions no_gate = setup.options;
-  no_gate.gating_probability = 0.0;
+  no_gate.gnss.gating_probability = 0.0;
   const KfResult kf_ng = RunForwardKf(r.imu, gnss, r.init, setup.noise, no_gate);
   EXPECT_EQ(kf_ng.gnss.rejected, 0);
   const Vec3 e_ng = earth::NedOffset(kf_ng.trajectory[j].llh, truth.nav[j].llh);
@@ -187,7 +187,7 @@ TEST(KfTest, GatingRejectsInjectedOutlierAndListsIt) {
 TEST(KfTest, ConsecutiveRejectionsForceAnUpdate) {
   const Truth& truth = WeaveTruth();
   ScenarioSetup setup;
-  setup.options.max_consecutive_rejections = 3;
+  setup.options.gnss.max_consecutive_rejections = 3;
   const ScenarioRun base = RunSeed(truth, setup, 6);
   // A 100 m step in every fix from epoch 50 on: the first 3 are rejected, then one is
   // forced, after which the filter follows the (shifted) fixes again.
@@ -315,7 +315,7 @@ TEST(KfTest, ZeroGnssStdIsFlooredNotNan) {
   ins::GnssSeries gnss = r.gnss;
   for (ins::GnssSample& g : gnss) g.std_ned_m = Vec3::Zero();
   KfOptions opt = setup.options;
-  opt.min_gnss_std_m = 0.02;
+  opt.gnss.min_std_m = 0.02;
   const KfResult kf = RunForwardKf(r.imu, gnss, r.init, setup.noise, opt);
   for (size_t k = 0; k < kf.trajectory.size(); ++k) {
     ASSERT_TRUE(kf.trajectory[k].llh.allFinite());
@@ -447,7 +447,7 @@ TEST(KfTest, BadInputThrowsAndBadFixesAreSkipped) {
   EXPECT_THROW(RunForwardKf({}, r.gnss, r.init, setup.noise, setup.options), Error);
   {
     KfOptions bad = setup.options;
-    bad.min_gnss_std_m = 0.0;
+    bad.gnss.min_std_m = 0.0;
     EXPECT_THROW(RunForwardKf(r.imu, r.gnss, r.init, setup.noise, bad), Error);
   }
   {

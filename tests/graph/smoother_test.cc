@@ -374,8 +374,8 @@ TEST(Smoother, RobustLossRejectsOutliers) {
   const Errors e_plain = DenseErrors(Smooth(g.input, plain), g);
   for (RobustLoss loss : {RobustLoss::kHuber, RobustLoss::kCauchy}) {
     SmootherOptions robust;
-    robust.gnss_loss.loss = loss;
-    robust.gnss_loss.scale_sigma = 3.0;
+    robust.gnss.loss.loss = loss;
+    robust.gnss.loss.scale_sigma = 3.0;
     const Errors e = DenseErrors(Smooth(g.input, robust), g);
     std::printf("outliers: plain max %.2f m, robust (%d) max %.3f m\n", e_plain.max_pos_m,
                 static_cast<int>(loss), e.max_pos_m);

@@ -107,15 +107,19 @@ TEST(ConfigKeysTest, KeysAreUniquePerSection) {
   }
 }
 
+// The mandatory keys only, with empty data files in dir.
+std::string MinimalConfig(const TempDir& dir) {
+  WriteText(dir.File("imu.txt"), "");
+  WriteText(dir.File("gnss.txt"), "");
+  return "memsgins: 1\ninput:\n  imu_path: imu.txt\n  imu_rate_hz: 100\n  gnss_path: gnss.txt\n"
+         "output:\n  dir: out\nimu_noise:\n  arw_deg_per_sqrt_h: 0.2\n  vrw_mps_per_sqrt_h: 0.1\n"
+         "  gyro_bias_std_deg_per_h: 5\n  accel_bias_std_mgal: 50\n  corr_time_h: 1\n";
+}
+
 // Every table key set off its default is written and read back to the same value.
 TEST(ConfigKeysTest, EveryKeyRoundTrips) {
   TempDir dir;
-  WriteText(dir.File("imu.txt"), "");
-  WriteText(dir.File("gnss.txt"), "");
-  const std::string base =
-      "memsgins: 1\ninput:\n  imu_path: imu.txt\n  imu_rate_hz: 100\n  gnss_path: gnss.txt\n"
-      "output:\n  dir: out\nimu_noise:\n  arw_deg_per_sqrt_h: 0.2\n  vrw_mps_per_sqrt_h: 0.1\n"
-      "  gyro_bias_std_deg_per_h: 5\n  accel_bias_std_mgal: 50\n  corr_time_h: 1\n";
+  const std::string base = MinimalConfig(dir);
   WriteText(dir.File("base.yaml"), base);
   ProcessingConfig c = LoadConfig(dir.File("base.yaml"));
   const ProcessingConfig defaults = c;
@@ -163,12 +167,7 @@ TEST(ConfigKeysTest, EveryKeyRoundTrips) {
 // A value outside a key's limits is refused with the file, the line and the key.
 TEST(ConfigKeysTest, OutOfLimitsNamesTheKey) {
   TempDir dir;
-  WriteText(dir.File("imu.txt"), "");
-  WriteText(dir.File("gnss.txt"), "");
-  const std::string base =
-      "memsgins: 1\ninput:\n  imu_path: imu.txt\n  imu_rate_hz: 100\n  gnss_path: gnss.txt\n"
-      "output:\n  dir: out\nimu_noise:\n  arw_deg_per_sqrt_h: 0.2\n  vrw_mps_per_sqrt_h: 0.1\n"
-      "  gyro_bias_std_deg_per_h: 5\n  accel_bias_std_mgal: 50\n  corr_time_h: 1\n";
+  const std::string base = MinimalConfig(dir);
   int checked = 0;
   for (const KeySpec& k : MemsginsKeys()) {
     if (!std::holds_alternative<double& (*)(ProcessingConfig&)>(k.member) ||

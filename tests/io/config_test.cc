@@ -148,7 +148,7 @@ TEST(KfGinsConfigTest, ValuesAreConvertedToSi) {
   // KF-GINS's own filter: 21 states, every-sample covariance, no gate.
   EXPECT_TRUE(c.filter.estimate_scale_factors);
   EXPECT_EQ(c.filter.covariance_interval_s, 0.0);
-  EXPECT_EQ(c.filter.gating_probability, 0.0);
+  EXPECT_EQ(c.gnss_model.gating_probability, 0.0);
   EXPECT_FALSE(c.calibration.has_value());
 }
 
@@ -384,7 +384,7 @@ TEST(ObGinsConfigTest, ValuesAreConvertedToSi) {
   EXPECT_EQ(c.outages.periodic_duration_s, 60.0);
   EXPECT_EQ(c.outages.period_s, 150.0);
   EXPECT_EQ(c.gnss_threshold_m, 0.2);
-  EXPECT_EQ(c.smoother.gnss_loss.loss, RobustLoss::kHuber);
+  EXPECT_EQ(c.gnss_model.loss.loss, RobustLoss::kHuber);
   // No std keys in OB_GINS: documented defaults, biases from the noise model.
   const InitialStd defaults;
   ExpectVecNear(c.initial_std.position_ned_m, defaults.position_ned_m);
@@ -476,13 +476,13 @@ ProcessingConfig RandomConfig(std::mt19937_64& rng, const TempDir& dir) {
   c.filter.discretization = Discretization::kRectangular;
   c.filter.estimate_scale_factors = true;
   c.filter.estimate_lever_arm = true;
-  c.filter.gating_probability = 0.99;
+  c.gnss_model.gating_probability = 0.99;
   c.filter.covariance_interval_s = 0.05;
   c.filter.run_rts = false;
   c.smoother.enabled = false;
   c.smoother.node_interval_s = 0.5;
-  c.smoother.gnss_loss.loss = RobustLoss::kCauchy;
-  c.smoother.gnss_loss.scale_sigma = 2.5;
+  c.gnss_model.loss.loss = RobustLoss::kCauchy;
+  c.gnss_model.loss.scale_sigma = 2.5;
   c.smoother.earth_rotation = false;
   c.smoother.init_from = SmootherInit::kKf;
   c.smoother.max_iterations = 17;
@@ -596,13 +596,13 @@ TEST(MemsginsConfigTest, SaveLoadRoundTripOverRandomConfigurations) {
     EXPECT_EQ(b.filter.discretization, a.filter.discretization);
     EXPECT_EQ(b.filter.estimate_scale_factors, a.filter.estimate_scale_factors);
     EXPECT_EQ(b.filter.estimate_lever_arm, a.filter.estimate_lever_arm);
-    EXPECT_EQ(b.filter.gating_probability, a.filter.gating_probability);
+    EXPECT_EQ(b.gnss_model.gating_probability, a.gnss_model.gating_probability);
     EXPECT_EQ(b.filter.covariance_interval_s, a.filter.covariance_interval_s);
     EXPECT_EQ(b.filter.run_rts, a.filter.run_rts);
     EXPECT_EQ(b.smoother.enabled, a.smoother.enabled);
     EXPECT_EQ(b.smoother.node_interval_s, a.smoother.node_interval_s);
-    EXPECT_EQ(b.smoother.gnss_loss.loss, a.smoother.gnss_loss.loss);
-    EXPECT_EQ(b.smoother.gnss_loss.scale_sigma, a.smoother.gnss_loss.scale_sigma);
+    EXPECT_EQ(b.gnss_model.loss.loss, a.gnss_model.loss.loss);
+    EXPECT_EQ(b.gnss_model.loss.scale_sigma, a.gnss_model.loss.scale_sigma);
     EXPECT_EQ(b.smoother.earth_rotation, a.smoother.earth_rotation);
     EXPECT_EQ(b.smoother.init_from, a.smoother.init_from);
     EXPECT_EQ(b.smoother.max_iterations, a.smoother.max_iterations);

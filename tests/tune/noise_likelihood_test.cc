@@ -44,7 +44,7 @@ Traced RunTraced(std::uint64_t seed, double gnss_std_factor, double arw_factor) 
   setup.options.store_for_rts = false;
   setup.options.every_imu_epoch = false;
   // No gate: the likelihood sums every epoch (memsgins tune records the same way).
-  setup.options.gating_probability = 0.0;
+  setup.options.gnss.gating_probability = 0.0;
   Traced t;
   t.run = filter::kftest::RunSeed(WeaveTruth(), setup, seed);
   imu::ImuNoise noise = setup.noise;

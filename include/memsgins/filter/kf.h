@@ -68,15 +68,9 @@ struct KfOptions {
                                         // when estimate_scale_factors is false)
   // Covariance propagation interval; <= 0 propagates at every IMU sample.
   double covariance_interval_s = 0.1;
-  // Gate: an epoch is rejected when NIS > ChiSquareQuantile(gating_probability, 3).
-  // gating_probability <= 0 or >= 1 disables the gate.
-  double gating_probability = 0.9999;
-  // After this many consecutive rejections the next epoch is used whatever its NIS, so a
-  // filter that has drifted (for instance after a long outage) recovers. <= 0: never.
-  int max_consecutive_rejections = 5;
-  // Floor of the GNSS std [m] per axis: a reported std below it (including 0) is raised to
-  // it, so a zero std never makes S singular.
-  double min_gnss_std_m = 0.01;
+  // The GNSS measurement model (ins/models.h): std floor, NIS gate, forced use after
+  // max_consecutive_rejections (its robust loss is the smoother's).
+  ins::GnssModel gnss;
   std::vector<OutageWindow> gnss_outages;
   bool store_for_rts = true;
   // Output (trajectory, nav_std, and the epochs RTS smooths) at every IMU epoch; false: only

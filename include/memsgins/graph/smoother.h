@@ -111,8 +111,8 @@ struct SmootherOptions {
   // drives its bias with 3.4e-10 rad/s/sqrt(s)) so that they never loosen a modelled bias.
   double min_gyro_bias_rw = 1e-11;
   double min_accel_bias_rw = 1e-9;
-  // GNSS robust loss, its scale in whitened units (sigmas).
-  ins::RobustKernel gnss_loss;
+  // The GNSS measurement model (ins/models.h); the smoother uses its robust loss.
+  ins::GnssModel gnss;
   // Re-preintegration when |b_node - b_linearisation| exceeds these (max over axes).
   double repropagate_gyro_bias_rad_per_s = 1e-3;
   double repropagate_accel_bias_mps2 = 0.1;

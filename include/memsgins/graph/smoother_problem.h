@@ -59,7 +59,7 @@ class SmootherProblem {
   void AddImuFactor(size_t i);
   // BiasFactor between nodes i and i + 1: the bias transition over their interval.
   void AddBiasFactor(size_t i);
-  // A GnssFactor (with SmootherOptions::gnss_loss) at the node of each fix in the node span.
+  // A GnssFactor (with SmootherOptions::gnss.loss) at the node of each fix in the node span.
   void AddGnss();
   // PriorFactor on the first node (SmootherInput::prior).
   void AddPrior();

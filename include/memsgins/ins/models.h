@@ -4,6 +4,9 @@
 //  - AidingMode, Discretization: the seed paper's three experiments and the KF's transition.
 //  - TimeWindow: a closed time interval [start_s, end_s] (GNSS outages, holdout windows).
 //  - RobustKernel: the robust loss on whitened GNSS residuals and its scale.
+//  - GnssModel: how the GNSS position fixes are weighed (std floor, the KF's gate, the
+//    smoother's robust loss). The antenna lever arm is each estimator's input, not part of
+//    it: the KF may estimate it (KfInit), the smoother takes it with the fixes.
 //  - VehicleModel (with OdometerModel): the land-vehicle constraints. The vehicle frame is
 //    forward-right-down along the vehicle; the IMU body sits in it with
 //    R_vb = DcmFromEuler(mounting_rpy_rad); the constraint point (rear-axle middle, the
@@ -43,6 +46,17 @@ struct RobustKernel {
   RobustLoss loss = RobustLoss::kNone;
   double scale_sigma = 1.0;  // in units of the whitened residual
   bool Active() const { return loss != RobustLoss::kNone; }
+};
+
+struct GnssModel {
+  double min_std_m = 0.01;  // KF: a fix's std below this (0 included) is raised to it, per axis
+  // KF gate: an epoch is rejected when its NIS exceeds the chi-square (3 dof) quantile of this
+  // probability; <= 0 or >= 1 disables the gate.
+  double gating_probability = 0.9999;
+  // KF: after this many consecutive rejections the next epoch is used whatever its NIS, so a
+  // filter that has drifted (after a long outage) recovers; <= 0: never.
+  int max_consecutive_rejections = 5;
+  RobustKernel loss;  // smoother: robust loss on the whitened GNSS residual
 };
 
 // Wheel speed (ImuSample::odometer_mps): forward speed of the constraint point = (1 + s) times
@@ -92,5 +106,7 @@ struct VehicleModel {
 // angles and lever arm finite, |mounting pitch| <= 1.2 rad (the Euler angles near singular).
 void ValidateVehicleModel(const VehicleModel& v, const std::string& what);
 void ValidateRobustKernel(const RobustKernel& k, const std::string& what);
+// min_std_m positive and finite, gating_probability finite, the loss as above.
+void ValidateGnssModel(const GnssModel& g, const std::string& what);
 
 }  // namespace memsgins::ins

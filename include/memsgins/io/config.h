@@ -129,9 +129,6 @@ struct FilterSettings {
   Discretization discretization = Discretization::kTrapezoidal;
   bool estimate_scale_factors = false;
   bool estimate_lever_arm = false;
-  // NIS gate: reject an epoch when NIS exceeds the chi-square (3 dof) quantile of this
-  // probability; 0 disables the gate.
-  double gating_probability = 0.9999;
   // Covariance propagation interval [s]; 0 = every IMU sample.
   double covariance_interval_s = 0.1;
   bool run_rts = true;
@@ -142,7 +139,6 @@ enum class SmootherInit { kKf, kRts };
 struct SmootherSettings {
   bool enabled = true;
   double node_interval_s = 0.0;  // 0 = a node at every GNSS epoch
-  ins::RobustKernel gnss_loss;  // robust_loss, robust_loss_scale
   bool earth_rotation = true;
   SmootherInit init_from = SmootherInit::kRts;
   int max_iterations = 50;
@@ -204,6 +200,9 @@ struct ProcessingConfig {
   std::optional<imu::ImuErrorModel> calibration;
 
   Vec3 lever_arm_b_m = Vec3::Zero();  // GNSS antenna in body FRD [m]
+  // The GNSS measurement model of both estimators (ins/models.h): filter.gating_probability,
+  // smoother.robust_loss and robust_loss_scale in the file.
+  ins::GnssModel gnss_model;
   double gnss_threshold_m = std::numeric_limits<double>::infinity();  // fixes with a larger
                                                                       // std are skipped
   OutageSettings outages;
