@@ -13,6 +13,7 @@
 #include "memsgins/error.h"
 #include "memsgins/imu/units.h"
 #include "memsgins/io/atomic_file.h"
+#include "memsgins/io/formats.h"
 #include "memsgins/io/gnss_file.h"
 
 namespace memsgins::io {
@@ -207,9 +208,8 @@ void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
   }
   c->paths.gnss = input.Path("gnss_path", true).value_or("");
   GnssInputSettings& g = c->gnss_input;
-  g.format = input.Word("gnss_format", {"i2nav", "rtklib_pos"}).value_or("i2nav") == "rtklib_pos"
-                 ? GnssFormat::kRtklibPos
-                 : GnssFormat::kI2nav;
+  g.format = GnssFormatFromWord(
+      input.Word("gnss_format", GnssFormatWords()).value_or(GnssFormatWord(GnssFormat::kI2nav)));
   for (const char* key : {"gnss_quality", "gnss_min_std_m", "gnss_leap_seconds"}) {
     if (input.Has(key) && g.format != GnssFormat::kRtklibPos) {
       input.Fail(key, fmt::format("expected '{}' with gnss_format rtklib_pos only", key));
@@ -817,7 +817,7 @@ const char* ToString(SmootherInit init) { return init == SmootherInit::kKf ? "kf
 const char* ToString(InputFormat f) {
   return f == InputFormat::kGnssInsSim ? "gnss_ins_sim" : "files";
 }
-const char* ToString(GnssFormat f) { return f == GnssFormat::kRtklibPos ? "rtklib_pos" : "i2nav"; }
+const char* ToString(GnssFormat f) { return GnssFormatWord(f); }
 const char* ToString(OutputFormat f) {
   switch (f) {
     case OutputFormat::kNav:

@@ -137,6 +137,102 @@ void CheckRows(const SimCsv& a, const SimCsv& b) {
 
 }  // namespace
 
+struct GnssInsSimImuReader::Columns {
+  SimCsv time, gyro, accel;
+  double gyro_scale[3] = {1.0, 1.0, 1.0};
+  double accel_scale[3] = {1.0, 1.0, 1.0};
+  internal::GapChecker gaps;
+  Columns(SimCsv t, SimCsv g, SimCsv a, double nominal_dt_s, double max_gap_s)
+      : time(std::move(t)),
+        gyro(std::move(g)),
+        accel(std::move(a)),
+        gaps(nominal_dt_s, max_gap_s) {}
+};
+
+GnssInsSimImuReader::GnssInsSimImuReader(const std::string& folder,
+                                         const GnssInsSimReadOptions& o)
+    : folder_(folder), options_(o) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    throw InputError(folder, 0, "expected a gnss-ins-sim output folder, got no such folder");
+  }
+  if (!(o.nominal_rate_hz > 0.0)) {
+    throw InputError(folder, 0,
+                     fmt::format("expected a nominal IMU rate > 0 Hz (input.imu_rate_hz), got {}",
+                                 o.nominal_rate_hz));
+  }
+  auto file = [&](const std::string& name) { return (fs::path(folder) / name).string(); };
+  const std::string run = std::to_string(o.run);
+  SimCsv time = *ReadSimCsv(file("time.csv"), 1, true, "the IMU sample times");
+  SimCsv gyro = *ReadSimCsv(file("gyro-" + run + ".csv"), 3, true, "the gyro rates");
+  SimCsv accel = *ReadSimCsv(file("accel-" + run + ".csv"), 3, true, "the specific force");
+  columns_ = std::make_unique<Columns>(std::move(time), std::move(gyro), std::move(accel),
+                                       1.0 / o.nominal_rate_hz, o.max_gap_s);
+  Columns& c = *columns_;
+  const double deg = imu::DegToRad(1.0);
+  for (size_t k = 0; k < 3; ++k) {
+    c.gyro_scale[k] =
+        UnitScale(c.gyro, k, {"rad/s"}, {{"deg/s", deg}, {"deg/hr", deg / 3600.0}});
+    c.accel_scale[k] = UnitScale(c.accel, k, {"m/s^2", "m/s2"}, {{"g", imu::GToMps2(1.0)}});
+  }
+  CheckRows(c.time, c.gyro);
+  CheckRows(c.time, c.accel);
+}
+
+GnssInsSimImuReader::~GnssInsSimImuReader() = default;
+
+std::size_t GnssInsSimImuReader::EstimatedRecords() const { return columns_->time.rows(); }
+
+std::vector<std::string> GnssInsSimImuReader::Warnings() const {
+  if (columns_->gaps.count() == 0) return {};
+  return {columns_->gaps.Summary(columns_->time.path)};
+}
+
+bool GnssInsSimImuReader::Next(imu::ImuSample* sample) {
+  if (finished_) return false;
+  const GnssInsSimReadOptions& o = options_;
+  Columns& c = *columns_;
+  while (next_row_ < c.time.rows()) {
+    const size_t r = next_row_++;
+    const double t = c.time.at(r, 0) + o.time_offset_s;
+    Vec3 w, f;
+    for (int k = 0; k < 3; ++k) {
+      w[k] = c.gyro.at(r, static_cast<size_t>(k)) * c.gyro_scale[k];
+      f[k] = c.accel.at(r, static_cast<size_t>(k)) * c.accel_scale[k];
+    }
+    if (r > 0 && !(t > t_prev_s_)) {
+      throw InputError(c.time.path, c.time.lines[r],
+                       fmt::format("expected increasing time, got {} after {}", c.time.at(r, 0),
+                                   c.time.at(r - 1, 0)));
+    }
+    const double dt = r == 0 ? 1.0 / o.nominal_rate_hz : t - t_prev_s_;
+    imu::ImuSample s;
+    s.t_s = t;
+    s.dtheta_rad = r == 0 ? Vec3(w * dt) : Vec3(0.5 * (w_prev_ + w) * dt);
+    s.dv_mps = r == 0 ? Vec3(f * dt) : Vec3(0.5 * (f_prev_ + f) * dt);
+    const double t_before = t_prev_s_;
+    w_prev_ = w;
+    f_prev_ = f;
+    t_prev_s_ = t;
+    if (t < o.start_s) continue;
+    if (t > o.end_s) break;
+    if (r > 0) c.gaps.Check(c.time.path, c.time.lines[r], t_before, t);
+    *sample = s;
+    ++delivered_;
+    return true;
+  }
+  finished_ = true;
+  if (delivered_ == 0) {
+    throw InputError(
+        c.time.path, 0,
+        fmt::format("expected IMU samples inside the time window [{}, {}] s (after "
+                    "the time offset of {} s), got none (they span [{}, {}] s)",
+                    o.start_s, o.end_s, o.time_offset_s, c.time.at(0, 0) + o.time_offset_s,
+                    t_prev_s_));
+  }
+  return false;
+}
+
 GnssInsSimData ReadGnssInsSimFolder(const std::string& folder, const GnssInsSimReadOptions& o) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) {
@@ -154,57 +250,15 @@ GnssInsSimData ReadGnssInsSimFolder(const std::string& folder, const GnssInsSimR
   }
   auto file = [&](const std::string& name) { return (fs::path(folder) / name).string(); };
   const std::string run = std::to_string(o.run);
+  const double deg = imu::DegToRad(1.0);
   GnssInsSimData out;
 
   // IMU.
-  const SimCsv time = *ReadSimCsv(file("time.csv"), 1, true, "the IMU sample times");
-  const SimCsv gyro = *ReadSimCsv(file("gyro-" + run + ".csv"), 3, true, "the gyro rates");
-  const SimCsv accel = *ReadSimCsv(file("accel-" + run + ".csv"), 3, true, "the specific force");
-  const double deg = imu::DegToRad(1.0);
-  double gyro_scale[3], accel_scale[3];
-  for (size_t k = 0; k < 3; ++k) {
-    gyro_scale[k] = UnitScale(gyro, k, {"rad/s"}, {{"deg/s", deg}, {"deg/hr", deg / 3600.0}});
-    accel_scale[k] = UnitScale(accel, k, {"m/s^2", "m/s2"}, {{"g", imu::GToMps2(1.0)}});
+  if (o.read_imu) {
+    GnssInsSimImuReader reader(folder, o);
+    ReadAllImu(reader, &out.imu);
+    for (std::string& w : reader.Warnings()) out.warnings.push_back(std::move(w));
   }
-  CheckRows(time, gyro);
-  CheckRows(time, accel);
-  internal::GapChecker gaps(1.0 / o.nominal_rate_hz, o.max_gap_s);
-  Vec3 w_prev = Vec3::Zero(), f_prev = Vec3::Zero();
-  double t_prev = 0.0;
-  for (size_t r = 0; r < time.rows(); ++r) {
-    const double t = time.at(r, 0) + o.time_offset_s;
-    Vec3 w, f;
-    for (int k = 0; k < 3; ++k) {
-      w[k] = gyro.at(r, static_cast<size_t>(k)) * gyro_scale[k];
-      f[k] = accel.at(r, static_cast<size_t>(k)) * accel_scale[k];
-    }
-    if (r > 0 && !(t > t_prev)) {
-      throw InputError(time.path, time.lines[r],
-                       fmt::format("expected increasing time, got {} after {}", time.at(r, 0),
-                                   time.at(r - 1, 0)));
-    }
-    const double dt = r == 0 ? 1.0 / o.nominal_rate_hz : t - t_prev;
-    imu::ImuSample s;
-    s.t_s = t;
-    s.dtheta_rad = r == 0 ? Vec3(w * dt) : Vec3(0.5 * (w_prev + w) * dt);
-    s.dv_mps = r == 0 ? Vec3(f * dt) : Vec3(0.5 * (f_prev + f) * dt);
-    const double t_before = t_prev;
-    w_prev = w;
-    f_prev = f;
-    t_prev = t;
-    if (t < o.start_s) continue;
-    if (t > o.end_s) break;
-    if (r > 0) gaps.Check(time.path, time.lines[r], t_before, t);
-    out.imu.push_back(s);
-  }
-  if (out.imu.empty()) {
-    throw InputError(
-        time.path, 0,
-        fmt::format("expected IMU samples inside the time window [{}, {}] s (after "
-                    "the time offset of {} s), got none (they span [{}, {}] s)",
-                    o.start_s, o.end_s, o.time_offset_s, time.at(0, 0) + o.time_offset_s, t_prev));
-  }
-  if (gaps.count() > 0) out.warnings.push_back(gaps.Summary(time.path));
 
   // GNSS.
   if (o.read_gnss) {
@@ -275,6 +329,7 @@ GnssInsSimData ReadGnssInsSimFolder(const std::string& folder, const GnssInsSimR
     const std::optional<SimCsv> att =
         ReadSimCsv(file("ref_att_euler.csv"), 3, false, "the true Euler angles");
     if (pos && vel && att) {
+      const SimCsv time = *ReadSimCsv(file("time.csv"), 1, true, "the IMU sample times");
       CheckRows(time, *pos);
       CheckRows(time, *vel);
       CheckRows(time, *att);

@@ -60,6 +60,10 @@ ImuFileReader::~ImuFileReader() = default;
 const std::string& ImuFileReader::path() const { return lines_->path(); }
 size_t ImuFileReader::bridged_gaps() const { return gaps_->count(); }
 std::string ImuFileReader::gap_summary() const { return gaps_->Summary(lines_->path()); }
+std::vector<std::string> ImuFileReader::Warnings() const {
+  if (gaps_->count() == 0) return {};
+  return {gap_summary()};
+}
 long ImuFileReader::line_number() const { return lines_->line_number(); }
 
 size_t ImuFileReader::EstimatedRecords() const {
@@ -163,12 +167,7 @@ size_t ImuFileReader::ReadChunk(size_t max_samples, imu::ImuSeries* out) {
 imu::ImuSeries ReadImuFile(const std::string& path, const ImuReadOptions& options) {
   ImuFileReader reader(path, options);
   imu::ImuSeries out;
-  imu::ImuSample s;
-  if (!reader.Next(&s)) return out;
-  // Reserve from the first record's length (a window may need fewer).
-  out.reserve(std::min<size_t>(reader.EstimatedRecords(), size_t{1} << 28));
-  out.push_back(s);
-  while (reader.Next(&s)) out.push_back(s);
+  ReadAllImu(reader, &out);
   return out;
 }
 
@@ -177,19 +176,6 @@ void ForEachImuSample(const std::string& path, const ImuReadOptions& options,
   ImuFileReader reader(path, options);
   imu::ImuSample s;
   while (reader.Next(&s)) on_sample(s);
-}
-
-ImuFileSource::ImuFileSource(const std::string& path, const ImuReadOptions& options,
-                             const imu::ImuSpan& span)
-    : path_(path), options_(options), span_(span) {}
-
-ImuFileSource::~ImuFileSource() = default;
-
-void ImuFileSource::Rewind() { reader_ = std::make_unique<ImuFileReader>(path_, options_); }
-
-bool ImuFileSource::Next(imu::ImuSample* sample) {
-  if (!reader_) Rewind();
-  return reader_->Next(sample);
 }
 
 void WriteImuFile(const std::string& path, const imu::ImuSeries& samples, bool with_odometer) {

@@ -17,7 +17,7 @@
 #include "memsgins/ins/alignment.h"
 #include "memsgins/io/atomic_file.h"
 #include "memsgins/io/gnss_file.h"
-#include "memsgins/io/imu_file.h"
+#include "memsgins/io/imu_reader.h"
 #include "memsgins/io/inputs.h"
 #include "memsgins/io/nav_file.h"
 #include "memsgins/io/trajectory_export.h"
@@ -104,8 +104,7 @@ namespace {
 // An IMU file read as a stream with the calibration compensation of PrepareInputs.
 class CompensatedFileSource final : public imu::ImuSource {
  public:
-  explicit CompensatedFileSource(const ImuStream& s)
-      : stream_(s), file_(s.path, s.options, s.span) {}
+  explicit CompensatedFileSource(const ImuStream& s) : stream_(s), file_(s.open, s.span) {}
   void Rewind() override {
     file_.Rewind();
     if (stream_.calibration) compensator_.emplace(*stream_.calibration, stream_.nominal_dt_s);
@@ -119,7 +118,7 @@ class CompensatedFileSource final : public imu::ImuSource {
 
  private:
   const ImuStream& stream_;
-  io::ImuFileSource file_;
+  io::ImuReaderSource file_;
   std::optional<imu::ImuCompensator> compensator_;
 };
 
@@ -147,8 +146,7 @@ JobData LoadJob(const io::ProcessingConfig& config, bool stream_imu,
   std::optional<ImuStream> stream;
   if (in.imu_streamed) {
     stream.emplace();
-    stream->path = config.paths.imu;
-    stream->options = io::ImuFileOptions(config);
+    stream->open = io::ImuReaderOf(config);
     stream->span = in.imu_span;
   }
   return PrepareWith(config, std::move(in.imu), std::move(in.gnss), std::move(in.truth),

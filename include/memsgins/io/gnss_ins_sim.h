@@ -23,10 +23,12 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/io/imu_reader.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 
@@ -40,6 +42,7 @@ struct GnssInsSimReadOptions {
   double end_s = std::numeric_limits<double>::infinity();
   double nominal_rate_hz = 0.0;  // > 0: the first interval and the gap threshold
   double max_gap_s = std::numeric_limits<double>::infinity();
+  bool read_imu = true;
   bool read_gnss = true;
   bool read_truth = true;
 };
@@ -51,8 +54,37 @@ struct GnssInsSimData {
   std::vector<std::string> warnings;
 };
 
+// The folder's IMU records inside the window, one at a time (io/imu_reader.h). The three
+// files (time, gyro, accel) are read and checked whole on construction (headers, units, row
+// counts): a record needs one row of each, and the row counts must agree before any is used.
+class GnssInsSimImuReader final : public ImuReader {
+ public:
+  GnssInsSimImuReader(const std::string& folder, const GnssInsSimReadOptions& options);
+  ~GnssInsSimImuReader() override;
+  GnssInsSimImuReader(const GnssInsSimImuReader&) = delete;
+  GnssInsSimImuReader& operator=(const GnssInsSimImuReader&) = delete;
+
+  bool Next(imu::ImuSample* sample) override;
+  // The folder.
+  const std::string& source() const override { return folder_; }
+  std::vector<std::string> Warnings() const override;
+  std::size_t EstimatedRecords() const override;
+
+ private:
+  struct Columns;
+  std::string folder_;
+  GnssInsSimReadOptions options_;
+  std::unique_ptr<Columns> columns_;
+  std::size_t next_row_ = 0;
+  std::size_t delivered_ = 0;
+  bool finished_ = false;
+  double t_prev_s_ = 0.0;
+  math::Vec3 w_prev_ = math::Vec3::Zero(), f_prev_ = math::Vec3::Zero();
+};
+
 // Throws InputError naming the file and line for a missing mandatory file (time, gyro,
 // accel), a bad header or value, mismatched row counts or a window without IMU records.
+// Without read_imu, the gyro and accel files are not read (time.csv is, for the truth).
 GnssInsSimData ReadGnssInsSimFolder(const std::string& folder,
                                     const GnssInsSimReadOptions& options = {});
 

@@ -27,10 +27,13 @@
 
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "memsgins/imu/imu_sample.h"
+#include "memsgins/io/imu_reader.h"
 
 namespace memsgins::io {
 
@@ -85,6 +88,57 @@ struct ImuCsvData {
   std::vector<std::string> warnings;  // gaps bridged, leap-second doubts
 };
 
+namespace internal {
+class GapChecker;
+class LineReader;
+class TimeOrder;
+}  // namespace internal
+
+// Streams the records of a column file inside the time window, in order (io/imu_reader.h).
+// The mapping and the options are checked on construction (Error / InputError).
+class ImuCsvReader final : public ImuReader {
+ public:
+  ImuCsvReader(const std::string& path, const ImuCsvReadOptions& options);
+  ~ImuCsvReader() override;
+  ImuCsvReader(const ImuCsvReader&) = delete;
+  ImuCsvReader& operator=(const ImuCsvReader&) = delete;
+
+  bool Next(imu::ImuSample* sample) override;
+  const std::string& source() const override { return path_; }
+  std::vector<std::string> Warnings() const override;
+  int gps_week() const override { return gps_week_; }
+  size_t bridged_gaps() const;
+
+ private:
+  // The mapped field `column` (1-based) of the current line as a number, or InputError.
+  double Number(int column, const char* name) const;
+  // The current line's time on the GPS seconds-of-week scale (before time_offset_s).
+  double ConvertedTime();
+  double UnixTime(double raw_t);
+  // The next record of the file (inside the window or not), or false at its end.
+  bool ReadRecord(imu::ImuSample* sample, bool* inside_window);
+
+  std::string path_;
+  ImuCsvReadOptions options_;
+  std::unique_ptr<internal::LineReader> lines_;
+  std::unique_ptr<internal::TimeOrder> order_;
+  std::unique_ptr<internal::GapChecker> gaps_;
+  int max_column_ = 0;
+  double nominal_dt_s_ = 0.0;
+  double gyro_scale_ = 1.0, accel_scale_ = 1.0;
+  bool gyro_rate_ = true, accel_rate_ = true;
+  std::vector<std::string_view> fields_;
+  bool finished_ = false;
+  long records_ = 0;
+  size_t delivered_ = 0;
+  double week0_ = 0.0;  // kGpsWeekSow: the first record's week
+  int gps_week_ = -1;
+  double t_prev_s_ = 0.0, first_t_s_ = 0.0;
+  imu::Vec3 w_prev_ = imu::Vec3::Zero(), f_prev_ = imu::Vec3::Zero();
+  std::vector<std::string> leap_warnings_;
+};
+
+// Reads the whole window of a column file (ImuCsvReader to its end).
 ImuCsvData ReadImuCsv(const std::string& path, const ImuCsvReadOptions& options);
 
 }  // namespace memsgins::io

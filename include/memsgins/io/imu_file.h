@@ -14,9 +14,10 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "memsgins/imu/imu_sample.h"
-#include "memsgins/imu/imu_source.h"
+#include "memsgins/io/imu_reader.h"
 
 namespace memsgins::io {
 
@@ -51,16 +52,19 @@ struct ImuReadOptions {
 
 // Streams the records of an IMU file inside the time window, in order, holding only one
 // read chunk (options.read_chunk_bytes) in memory: suitable for missions of many hours.
-class ImuFileReader final {
+class ImuFileReader final : public ImuReader {
  public:
   ImuFileReader(const std::string& path, const ImuReadOptions& options = {});
-  ~ImuFileReader();
+  ~ImuFileReader() override;
   ImuFileReader(const ImuFileReader&) = delete;
   ImuFileReader& operator=(const ImuFileReader&) = delete;
 
   // The next record inside the window, or false at the end. Throws InputError on a bad line,
   // and at the end when the file (or the window) held no record at all.
-  bool Next(imu::ImuSample* sample);
+  bool Next(imu::ImuSample* sample) override;
+  const std::string& source() const override { return path(); }
+  // The gap summary, when gaps were bridged.
+  std::vector<std::string> Warnings() const override;
   // Appends up to max_samples records to *out; returns how many (0 at the end).
   size_t ReadChunk(size_t max_samples, imu::ImuSeries* out);
 
@@ -70,7 +74,7 @@ class ImuFileReader final {
   // Line number of the record last returned.
   long line_number() const;
   // Expected number of records in the file, extrapolated from the bytes read so far.
-  size_t EstimatedRecords() const;
+  size_t EstimatedRecords() const override;
   // Gaps bridged so far inside the window, and their description (empty without gaps).
   size_t bridged_gaps() const;
   std::string gap_summary() const;
@@ -93,23 +97,6 @@ class ImuFileReader final {
   int checked_ = 0;
   double sum_specific_force_mps2_ = 0.0;
   bool check_done_ = false;
-};
-
-// An IMU file read again from its start at each Rewind (an imu::ImuSource for missions too
-// long to hold): span is what a first reading found (ReadInputs with stream_imu).
-class ImuFileSource final : public imu::ImuSource {
- public:
-  ImuFileSource(const std::string& path, const ImuReadOptions& options, const imu::ImuSpan& span);
-  ~ImuFileSource() override;
-  void Rewind() override;
-  bool Next(imu::ImuSample* sample) override;
-  imu::ImuSpan Span() const override { return span_; }
-
- private:
-  std::string path_;
-  ImuReadOptions options_;
-  imu::ImuSpan span_;
-  std::unique_ptr<ImuFileReader> reader_;
 };
 
 // Reads the whole window of an IMU file.

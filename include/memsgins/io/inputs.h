@@ -1,6 +1,7 @@
-// The inputs a configuration names, read by the readers its formats select (docs/CONFIG.md):
+// The inputs a configuration names, read by the readers its formats select (io/formats.h,
+// docs/CONFIG.md):
 //   IMU   i2Nav increments or rates (io/imu_file.h), a generic column file (io/imu_csv.h), or a
-//         gnss-ins-sim folder (io/gnss_ins_sim.h);
+//         gnss-ins-sim folder (io/gnss_ins_sim.h), all through io/imu_reader.h;
 //   GNSS  i2Nav positions (io/gnss_file.h) or an RTKLIB solution (io/rtklib_pos.h), or the
 //         gnss-ins-sim folder's GPS;
 //   truth an i2Nav .nav file, or the gnss-ins-sim folder's reference.
@@ -19,7 +20,8 @@
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/io/config.h"
-#include "memsgins/io/imu_file.h"
+#include "memsgins/io/formats.h"
+#include "memsgins/io/imu_reader.h"
 
 namespace memsgins::io {
 
@@ -34,9 +36,10 @@ struct InputData {
 };
 
 struct InputOptions {
-  // Read an i2Nav IMU file once to check it and learn its span, keeping only the records of
-  // its first imu_prefix_s seconds (for the alignment): the estimators then read it again as
-  // a stream (ImuFileSource with ImuFileOptions). Other IMU formats are read whole.
+  // Read a streamable IMU file (CanStreamImu) once to check it and learn its span, keeping
+  // only the records of its first imu_prefix_s seconds (for the alignment): the estimators
+  // then read it again as a stream (ImuReaderSource over ImuReaderOf). Other IMU formats are
+  // read whole.
   bool stream_imu = false;
   double imu_prefix_s = 900.0;
 };
@@ -44,9 +47,9 @@ struct InputOptions {
 // Reads every input of config. Throws memsgins::Error (InputError with file and line).
 InputData ReadInputs(const ProcessingConfig& config, const InputOptions& options = {});
 
-// Whether config's IMU can be streamed (an i2Nav IMU file).
+// Whether config's IMU format is streamed (ImuFormatEntry::streams: i2Nav files).
 bool CanStreamImu(const ProcessingConfig& config);
-// The reader options of config's i2Nav IMU file.
-ImuReadOptions ImuFileOptions(const ProcessingConfig& config);
+// Opens readers of config's IMU, whatever its format (the factory keeps copies of the options).
+ImuReaderFactory ImuReaderOf(const ProcessingConfig& config);
 
 }  // namespace memsgins::io

@@ -17,7 +17,7 @@
 #include "memsgins/imu/error_model.h"
 #include "memsgins/imu/imu_sample.h"
 #include "memsgins/imu/imu_source.h"
-#include "memsgins/io/imu_file.h"
+#include "memsgins/io/imu_reader.h"
 #include "memsgins/ins/measurements.h"
 #include "memsgins/ins/nav_state.h"
 #include "memsgins/ins/still_detector.h"
@@ -28,11 +28,10 @@ namespace memsgins::pipeline {
 
 // The inputs of a job, read and prepared.
 // An IMU file the estimators read again at each pass instead of holding it (LoadJob with
-// stream_imu): the reader options of the configuration, and the calibration compensation
-// (imu::ImuCompensator) applied to each record as it is read.
+// stream_imu): the readers of the configuration's IMU format with its options, and the
+// calibration compensation (imu::ImuCompensator) applied to each record as it is read.
 struct ImuStream {
-  std::string path;
-  io::ImuReadOptions options;
+  io::ImuReaderFactory open;
   std::optional<imu::ImuErrorModel> calibration;
   double nominal_dt_s = 0.0;
   imu::ImuSpan span;  // the file's window, as the first reading found it
@@ -79,10 +78,10 @@ struct HoldoutRequest {
 HoldoutRequest ParseHoldout(const std::string& text);
 
 // Reads and checks every input of the configuration. Throws memsgins::Error. With
-// stream_imu, an i2Nav IMU file is read once to be checked (its first records kept for the
-// alignment, then dropped) and left on disk for the estimators to stream (JobData::imu_stream)
-// when no land-vehicle constraint is on (the still detection holds the records); otherwise,
-// and for the other IMU formats, it is read whole.
+// stream_imu, an IMU file of a streamed format (io::CanStreamImu: i2Nav files) is read once to
+// be checked (its first records kept for the alignment, then dropped) and left on disk for the
+// estimators to stream (JobData::imu_stream) when no land-vehicle constraint is on (the still
+// detection holds the records); otherwise, and for the other formats, it is read whole.
 // With a holdout request, the windows are checked against the data (inside the span where the
 // IMU and the GNSS both are, not overlapping each other or an imposed outage, at least one
 // fix left before the first window once the estimators start and one after) or placed
