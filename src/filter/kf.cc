@@ -113,6 +113,12 @@ class ForwardFilter {
         throw Error("KF: the innovation trace holds GNSS updates only; switch the land-vehicle "
                     "updates off");
       }
+      if (options.gnss.use_velocity &&
+          std::any_of(gnss.begin(), gnss.end(),
+                      [](const ins::GnssSample& s) { return s.has_velocity; })) {
+        throw Error("KF: the innovation trace holds GNSS positions only; set "
+                    "gnss.use_velocity false");
+      }
       *options.trace = InnovationTrace();
       for (StateMat<N>& q : trace_q_) q.setZero();
       options.trace->state_size = N;
@@ -139,6 +145,9 @@ class ForwardFilter {
   // Closes the covariance interval at the current nominal time (no-op when no time passed).
   void CloseStep();
   void ProcessGnss(size_t index);
+  void ProcessGnssPosition(size_t index);
+  // The velocity of fix g (GnssVelocityJacobian), gated on its NIS; after the position.
+  void ProcessGnssVelocity(const ins::GnssSample& g);
   // Joseph update with the innovation already formed, zeroing of the frozen states, feedback
   // into the nominal state and the bookkeeping of an update at the current step.
   template <int M>
@@ -194,6 +203,8 @@ class ForwardFilter {
   // when a GNSS epoch split it, and since the last ZARU update.
   Vec3 epoch_dtheta_ = Vec3::Zero();
   double epoch_dt_ = 0.0;
+  Vec3 last_omega_raw_ = Vec3::Zero();  // epoch_dtheta_ / epoch_dt_ of the last record
+  double vel_nis_sum_ = 0.0;
   Vec3 zaru_dtheta_ = Vec3::Zero();
   double zaru_span_s_ = 0.0;
   double nis_vehicle_[4] = {0.0, 0.0, 0.0, 0.0};  // ZUPT, ZARU, NHC, odometer
@@ -490,6 +501,45 @@ void ForwardFilter<N>::SetStepUpdate(const StateVec<N>& dx) {
 
 template <int N>
 void ForwardFilter<N>::ProcessGnss(size_t index) {
+  ProcessGnssPosition(index);
+  const ins::GnssSample& g = gnss_[index];
+  const GnssStatus st = result_.gnss.epochs.back().status;
+  if (g.has_velocity && opt_.gnss.use_velocity &&
+      (st == GnssStatus::kUsed || st == GnssStatus::kForced || st == GnssStatus::kRejected)) {
+    ProcessGnssVelocity(g);
+  }
+}
+
+template <int N>
+void ForwardFilter<N>::ProcessGnssVelocity(const ins::GnssSample& g) {
+  GnssStats& gs = result_.gnss;
+  if (!Finite(g.v_ned_mps) || !Finite(g.vel_std_ned_mps) ||
+      (g.vel_std_ned_mps.array() < 0.0).any()) {
+    ++gs.velocity_rejected;
+    return;
+  }
+  const Vec3 omega_ie_n =
+      opt_.strapdown.earth_rotation ? earth::EarthRateNed(nav_.llh.x()) : Vec3::Zero();
+  // The compensated rate of the record (piece) ending here, else of the last record.
+  const Vec3 omega_raw = epoch_dt_ > 0.0 ? Vec3(epoch_dtheta_ / epoch_dt_) : last_omega_raw_;
+  const Vec3 omega_eb_b = omega_raw - sens_.gyro_bias - R_nb_.transpose() * omega_ie_n;
+  const Vec3& lever = sens_.lever_arm_b;
+  const Vec3 y = g.v_ned_mps - (nav_.v_n + R_nb_ * omega_eb_b.cross(lever));
+  const Eigen::Matrix<double, 3, N> H = GnssVelocityJacobian<N>(R_nb_, omega_eb_b, lever);
+  const Vec3 sd = g.vel_std_ned_mps.cwiseMax(opt_.gnss.min_vel_std_mps);
+  const Mat3 R = sd.cwiseAbs2().asDiagonal();
+  UpdateResult<N, 3> inno = Innovation<N, 3>(P_, H, y, R);
+  if (!inno.ok || inno.nis > gate_nis_) {
+    ++gs.velocity_rejected;
+    return;
+  }
+  ++gs.velocity_used;
+  vel_nis_sum_ += inno.nis;
+  ApplyUpdate<3>(H, y, R, &inno);
+}
+
+template <int N>
+void ForwardFilter<N>::ProcessGnssPosition(size_t index) {
   const ins::GnssSample& g = gnss_[index];
   GnssEpochStat stat;
   stat.t_s = g.t_s;
@@ -686,6 +736,7 @@ void ForwardFilter<N>::ProcessVehicle(double wheel_speed_mps) {
 
 template <int N>
 void ForwardFilter<N>::RecordEpoch() {
+  if (epoch_dt_ > 0.0) last_omega_raw_ = epoch_dtheta_ / epoch_dt_;
   epoch_dtheta_.setZero();
   epoch_dt_ = 0.0;
   if (!opt_.every_imu_epoch && !step_closed_here_) return;
@@ -850,6 +901,7 @@ KfResult ForwardFilter<N>::Run() {
   }
   for (; g < n_gnss; ++g) mark(g, GnssStatus::kOutsideSpan);
   gs.mean_nis = gs.used > 0 ? nis_sum_ / gs.used : 0.0;
+  gs.velocity_mean_nis = gs.velocity_used > 0 ? vel_nis_sum_ / gs.velocity_used : 0.0;
   ConstraintStats* cs[] = {&result_.vehicle.zero_velocity, &result_.vehicle.zero_angular_rate,
                            &result_.vehicle.non_holonomic, &result_.vehicle.odometer};
   for (int k = 0; k < 4; ++k)

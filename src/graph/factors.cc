@@ -256,6 +256,39 @@ bool GnssFactor::Evaluate(double const* const* parameters, double* residuals,
 }
 
 // ---------------------------------------------------------------------------------------
+// GnssVelocityFactor
+
+GnssVelocityFactor::GnssVelocityFactor(const ins::GnssSample& fix, const Vec3& omega_eb_b,
+                                       const Vec3& lever_arm_b, double min_std_mps) {
+  const Vec3 sd = fix.vel_std_ned_mps.cwiseMax(min_std_mps);
+  if (!fix.has_velocity || !((sd.array() > 0.0).all() && sd.allFinite()) ||
+      !fix.v_ned_mps.allFinite() || !fix.llh.allFinite() || !omega_eb_b.allFinite() ||
+      !lever_arm_b.allFinite()) {
+    throw Error("GNSS velocity at t = " + std::to_string(fix.t_s) +
+                ": expected a finite velocity with a positive, finite std");
+  }
+  const Mat3 R_en = earth::RotationEcefFromNed(fix.llh.x(), fix.llh.y());
+  v_ant_e_ = R_en * fix.v_ned_mps;
+  w_cross_l_b_ = omega_eb_b.cross(lever_arm_b);
+  W_ = sd.cwiseInverse().asDiagonal() * R_en.transpose();
+}
+
+bool GnssVelocityFactor::Evaluate(double const* const* parameters, double* residuals,
+                                  double** jacobians) const {
+  const Mat3 R = RotationOf(parameters[0]);
+  const Eigen::Map<const Vec3> v(parameters[1]);
+  const Vec3 lever_e = R * w_cross_l_b_;
+  Eigen::Map<Vec3>{residuals} = W_ * ((v - v_ant_e_) + lever_e);
+  if (jacobians == nullptr) return true;
+  if (jacobians[0] != nullptr) {
+    const Mat3 j = -W_ * Skew(lever_e);
+    WriteQuatJacobian<3>(j, parameters[0], jacobians[0]);
+  }
+  if (jacobians[1] != nullptr) WriteJacobian<3, 3>(W_, jacobians[1]);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
 // PriorFactor
 
 PriorFactor::PriorFactor(const NodePriorEcef& prior) : prior_(prior) {

@@ -20,13 +20,14 @@ const char* ToString(SolverStatus status) {
   return "?";
 }
 
-// The factors go in this order (smoother_problem.h): the IMU and bias chain, GNSS, the
-// prior, the vehicle factors at and between the nodes, the vehicle parameters' priors.
+// The factors go in this order (smoother_problem.h): the IMU and bias chain, GNSS positions
+// and velocities, the prior, the vehicle factors at and between the nodes, the vehicle parameters' priors.
 SmootherResult Smooth(const SmootherInput& input, const SmootherOptions& options) {
   const Clock::time_point t_begin = Clock::now();
   SmootherProblem problem(input, options);
   problem.AddImuChain();
   problem.AddGnss();
+  problem.AddGnssVelocity();
   if (input.use_prior) problem.AddPrior();
   problem.AddVehicleAtNodes();
   problem.AddVehicleBetweenNodes();

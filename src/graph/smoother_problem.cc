@@ -376,6 +376,7 @@ void SmootherProblem::Preintegrate() {
         Eigen::Map<Vec6>{nb.b} = b;
         nodes_.push_back(nb);
         lin_bias_.push_back(b);
+        node_omega_ib_b_.push_back(prev_dt > 0.0 ? Vec3(prev.dtheta_rad / prev_dt) : Vec3::Zero());
         if (i > 0) pre_.push_back(std::move(*open));
         open.emplace(input_.noise, b.head<3>(), b.tail<3>(), prev, prev_dt, pre_options_);
       },
@@ -439,6 +440,23 @@ void SmootherProblem::AddBiasFactor(size_t i) {
   phi << tg.phi, ta.phi;
   sigma_d << tg.variance.cwiseMax(floor_g).cwiseSqrt(), ta.variance.cwiseMax(floor_a).cwiseSqrt();
   problem_.AddResidualBlock(new BiasFactor(phi, sigma_d), nullptr, nodes_[i].b, nodes_[i + 1].b);
+}
+
+void SmootherProblem::AddGnssVelocity() {
+  if (!options_.gnss.use_velocity) return;
+  const Vec3 omega_e = options_.earth_rotation ? earth::EarthRateEcef() : Vec3::Zero();
+  for (const auto& [fix_index, node_index] : gnss_nodes_) {
+    const ins::GnssSample& fix = input_.gnss[fix_index];
+    if (!fix.has_velocity) continue;
+    NodeBlocks& nb = nodes_[node_index];
+    const Mat3 R_eb = Eigen::Map<const Quat>(nb.q).normalized().toRotationMatrix();
+    const Vec3 omega_eb_b =
+        node_omega_ib_b_[node_index] - lin_bias_[node_index].head<3>() - R_eb.transpose() * omega_e;
+    problem_.AddResidualBlock(
+        new GnssVelocityFactor(fix, omega_eb_b, input_.lever_arm_b, options_.gnss.min_vel_std_mps),
+        gnss_loss_.get(), nb.q, nb.v);
+    ++result_.num_gnss_velocity;
+  }
 }
 
 void SmootherProblem::AddGnss() {

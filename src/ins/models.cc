@@ -56,6 +56,9 @@ void ValidateGnssModel(const GnssModel& g, const std::string& what) {
   if (!std::isfinite(g.gating_probability)) {
     throw Error(what + ": the GNSS gating_probability must be finite");
   }
+  if (!PositiveFinite(g.min_vel_std_mps)) {
+    throw Error(what + ": the GNSS velocity std floor min_vel_std_mps must be positive and finite");
+  }
   ValidateRobustKernel(g.loss, what + ": GNSS loss");
 }
 

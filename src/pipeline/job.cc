@@ -786,6 +786,11 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
   nlohmann::json rejected = nlohmann::json::array();
   for (const auto& r : kf.gnss.rejected_epochs) rejected.push_back({{"t_s", r.t_s}, {"nis", r.nis}});
   g["rejected_epochs"] = rejected;
+  if (kf.gnss.velocity_used + kf.gnss.velocity_rejected > 0) {
+    g["velocity"] = {{"used", kf.gnss.velocity_used},
+                     {"rejected", kf.gnss.velocity_rejected},
+                     {"mean_nis", kf.gnss.velocity_mean_nis}};
+  }
   {
     // Whiteness and scale of the KF's normalised GNSS innovations (docs/TUNING.md "Whiteness").
     std::vector<Eigen::Vector3d> z;

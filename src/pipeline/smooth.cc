@@ -133,6 +133,7 @@ Solution RunSmoother(const JobData& data, const Solution& guess,
                              {"covariance_s", r.covariance_time_s},
                              {"output_s", r.output_time_s},
                              {"report", r.solver_report}};
+  if (r.num_gnss_velocity > 0) s.diagnostics["solver"]["gnss_velocity"] = r.num_gnss_velocity;
   if (c.vehicle.Any()) {
     const graph::VehicleConstraints& vc = opt.vehicle;
     nlohmann::json v = {{"zupt_factors", r.num_zero_velocity + r.num_zero_velocity_between_nodes},

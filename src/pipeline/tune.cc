@@ -31,6 +31,9 @@ filter::InnovationTrace Record(const JobData& data, const imu::ImuNoise& noise,
   // No NIS gate: a gate truncates the innovations' distribution, and the likelihood of the
   // remaining ones would pull the std down (and gate more at the next recording).
   opt.gnss.gating_probability = 0.0;
+  // The likelihood is that of the position innovations (docs/TUNING.md); the GNSS velocity
+  // is left out of the recording.
+  opt.gnss.use_velocity = false;
   // The trace propagates each noise source's covariance at every step: at least 0.1 s apart
   // (a KF-GINS configuration steps at every IMU sample, 20 times the cost at 200 Hz, for a
   // likelihood that differs in the fourth digit).

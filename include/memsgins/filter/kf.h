@@ -86,7 +86,8 @@ struct KfOptions {
   VehicleOptions vehicle;
   // When set, the run records its GNSS innovations, the transitions and the process noise per
   // source between them (filter/innovation_trace.h; its memory grows with the GNSS epochs).
-  // Land-vehicle updates are not part of the trace: with any of them on, RunForwardKf throws.
+  // Land-vehicle and GNSS velocity updates are not part of the trace: with any of them on
+  // (gnss.use_velocity and a fix with a velocity), RunForwardKf throws.
   InnovationTrace* trace = nullptr;
 };
 
@@ -143,6 +144,10 @@ struct GnssStats {
   int invalid = 0;
   double gate_nis = 0.0;              // the threshold (inf when disabled)
   double mean_nis = 0.0;              // over the used epochs
+  // GNSS velocity (fixes with has_velocity, GnssModel::use_velocity), gated on its own NIS.
+  int velocity_used = 0;
+  int velocity_rejected = 0;
+  double velocity_mean_nis = 0.0;
   std::vector<GnssEpochStat> epochs;  // every GNSS epoch, in time order
   std::vector<GnssEpochStat> rejected_epochs;
 };

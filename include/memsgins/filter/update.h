@@ -68,4 +68,21 @@ Eigen::Matrix<double, 3, N> GnssPositionJacobian(const Mat3& R_nb, const Vec3& l
   return H;
 }
 
+// GNSS antenna velocity model: v_antenna = v_imu + R_nb (w x l_b), w = omega_eb^b the body's
+// rate relative to the Earth (the gyro rate less its bias and the Earth rate). The innovation
+// y = z_v - (v_est + R_est (w_est x l_est)) is, to first order,
+//   y = dv_n - [R (w x l)]x phi + R [l]x dbg + R [w]x dl_b + noise
+// (w_true = w_est - dbg; the scale-factor terms are second order and left out), so
+// H = [ -[R (w x l)]x | I | 0 | R [l]x (gyro bias) | 0 ... | R [w]x (lever arm, 24 states) ].
+template <int N>
+Eigen::Matrix<double, 3, N> GnssVelocityJacobian(const Mat3& R_nb, const Vec3& omega_eb_b,
+                                                 const Vec3& lever_b) {
+  Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
+  H.template block<3, 3>(0, kAtt) = -math::Skew(R_nb * omega_eb_b.cross(lever_b));
+  H.template block<3, 3>(0, kVel).setIdentity();
+  H.template block<3, 3>(0, kGyroBias) = R_nb * math::Skew(lever_b);
+  if constexpr (N >= kLeverStates) H.template block<3, 3>(0, kLever) = R_nb * math::Skew(omega_eb_b);
+  return H;
+}
+
 }  // namespace memsgins::filter

@@ -118,6 +118,26 @@ class GnssFactor final : public ceres::SizedCostFunction<3, 3, 4> {
   Mat3 W_;
 };
 
+// GNSS antenna velocity: r = W (v + R_eb (w x l_b) - v_ant), v_ant the measured antenna
+// velocity turned into ECEF, W = diag(1 / vel_std_ned) R_ne, w = omega_eb^b the body's rate
+// relative to the Earth at the node (held fixed: the record's rate less the node's initial
+// bias guess and the Earth rate, as for the vehicle factors). Parameters (q, v).
+// d r / d delta = -W [R_eb (w x l_b)]x, d r / d v = W.
+class GnssVelocityFactor final : public ceres::SizedCostFunction<3, 4, 3> {
+ public:
+  // Throws memsgins::Error when the fix has no velocity or its std (floored at min_std_mps)
+  // is not positive and finite.
+  GnssVelocityFactor(const ins::GnssSample& fix, const Vec3& omega_eb_b, const Vec3& lever_arm_b,
+                     double min_std_mps);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  Vec3 v_ant_e_;
+  Vec3 w_cross_l_b_;
+  Mat3 W_;
+};
+
 // Prior on one node (position, attitude, velocity, biases), residual of 15:
 //   r = [W_p (p - p0); W_a Log(R R0^T); W_v (v - v0); (b - b0) / sigma_b]
 // with W_x = diag(1 / std_ned) R_ne at the prior's position; Log(R R0^T) is the ECEF

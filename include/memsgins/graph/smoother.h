@@ -217,6 +217,7 @@ struct SmootherResult {
   double initial_cost = 0.0;         // Ceres cost (1/2 |r|^2) at the initial guess
   double final_cost = 0.0;           // at the solution
   int num_gnss_used = 0;
+  int num_gnss_velocity = 0;  // GNSS velocity factors
   int num_gnss_skipped = 0;  // outside the node span
   bool covariance_ok = false;
   double preintegration_time_s = 0.0;

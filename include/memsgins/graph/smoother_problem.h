@@ -61,6 +61,9 @@ class SmootherProblem {
   void AddBiasFactor(size_t i);
   // A GnssFactor (with SmootherOptions::gnss.loss) at the node of each fix in the node span.
   void AddGnss();
+  // A GnssVelocityFactor (same loss) at the node of each fix with a velocity, when
+  // SmootherOptions::gnss.use_velocity.
+  void AddGnssVelocity();
   // PriorFactor on the first node (SmootherInput::prior).
   void AddPrior();
   // Land-vehicle factors at the nodes (VehicleConstraints), node by node: ZARU to the next
@@ -128,6 +131,7 @@ class SmootherProblem {
   PreintegrationOptions pre_options_;
   std::vector<NodeBlocks> nodes_;
   std::vector<Vec6> lin_bias_;              // bias linearisation point of each node's guess
+  std::vector<Vec3> node_omega_ib_b_;       // gyro rate of the record ending at each node
   std::vector<double> t_nodes_;
   std::vector<std::pair<size_t, size_t>> gnss_nodes_;  // (fix, node)
   std::vector<Preintegration> pre_;         // interval i until its ImuFactor takes it

@@ -57,6 +57,10 @@ struct GnssModel {
   // filter that has drifted (after a long outage) recovers; <= 0: never.
   int max_consecutive_rejections = 5;
   RobustKernel loss;  // smoother: robust loss on the whitened GNSS residual
+  // The velocity of the fixes that carry one (GnssSample::has_velocity) is measured too, its
+  // std floored at min_vel_std_mps; the KF gates it on its own NIS (3 dof, same probability).
+  bool use_velocity = true;
+  double min_vel_std_mps = 0.001;
 };
 
 // Wheel speed (ImuSample::odometer_mps): forward speed of the constraint point = (1 + s) times
