@@ -154,13 +154,15 @@ class ForwardFilter {
  private:
   void Initialise(const KfInit& init, const imu::ImuNoise& noise);
   void UpdateScaleInverses() {
-    inv_one_plus_sg_ = (Vec3::Ones() + sens_.gyro_scale).cwiseInverse();
-    inv_one_plus_sa_ = (Vec3::Ones() + sens_.accel_scale).cwiseInverse();
+    inv_one_plus_sg_ = imu::ImuInverseGain(sens_.gyro_scale);
+    inv_one_plus_sa_ = imu::ImuInverseGain(sens_.accel_scale);
   }
+  // The record less the current sensor-error estimate (imu/error_model.h, the estimators'
+  // IMU correction).
   imu::ImuSample Compensated(const imu::ImuSample& raw, double dt) const {
     imu::ImuSample c = raw;
-    c.dtheta_rad = raw.dtheta_rad.cwiseProduct(inv_one_plus_sg_) - sens_.gyro_bias * dt;
-    c.dv_mps = raw.dv_mps.cwiseProduct(inv_one_plus_sa_) - sens_.accel_bias * dt;
+    c.dtheta_rad = imu::CorrectImuIncrement(raw.dtheta_rad, inv_one_plus_sg_, sens_.gyro_bias, dt);
+    c.dv_mps = imu::CorrectImuIncrement(raw.dv_mps, inv_one_plus_sa_, sens_.accel_bias, dt);
     return c;
   }
   // Mechanizes the raw piece `cur` (interval from nav_.t_s to cur.t_s) after prev_comp_.

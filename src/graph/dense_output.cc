@@ -4,6 +4,7 @@
 
 #include "memsgins/earth/earth.h"
 #include "memsgins/graph/smoother_problem.h"
+#include "memsgins/imu/error_model.h"
 #include "memsgins/ins/strapdown.h"
 #include "smoother_internal.h"
 
@@ -12,7 +13,6 @@ namespace {
 
 using internal::kSameTimeS;
 using internal::NodeCandidate;
-using internal::RemoveBias;
 using internal::WalkNodes;
 
 // The records of one interval as the walk delivers them: rec[0] ends at the interval's first
@@ -33,9 +33,11 @@ void PropagateInterval(const SmoothedState& a, const SmoothedState& b, const Int
   const std::vector<double>& dts = r.dts;
   path->clear();
   ins::NavState s = a.state;
+  // The records less node a's biases (the smoother estimates no scale factors).
+  const imu::ImuCorrection bias = imu::MakeImuCorrection(a.gyro_bias, a.accel_bias);
   for (size_t k = 1; k < rec.size(); ++k) {
-    const imu::ImuSample prev = RemoveBias(rec[k - 1], dts[k - 1], a.gyro_bias, a.accel_bias);
-    const imu::ImuSample cur = RemoveBias(rec[k], dts[k], a.gyro_bias, a.accel_bias);
+    const imu::ImuSample prev = imu::CorrectImu(rec[k - 1], dts[k - 1], bias);
+    const imu::ImuSample cur = imu::CorrectImu(rec[k], dts[k], bias);
     s = ins::StrapdownStep(s, prev, dts[k - 1], cur, so);
     path->push_back(s);
   }

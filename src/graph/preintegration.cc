@@ -34,7 +34,9 @@ inline Mat3 TimesSkew(const Mat3& M, const Vec3& a) {
 Preintegration::Preintegration(const imu::ImuNoise& noise, const Vec3& gyro_bias,
                                const Vec3& accel_bias, const imu::ImuSample& prev, double prev_dt_s,
                                const PreintegrationOptions& options)
-    : options_(options), bg_(gyro_bias), ba_(accel_bias), t_start_s_(prev.t_s) {
+    : options_(options),
+      bias_(imu::MakeImuCorrection(gyro_bias, accel_bias)),
+      t_start_s_(prev.t_s) {
   if (!PositiveFinite(noise.arw) || !PositiveFinite(noise.vrw)) {
     throw Error("preintegration: ARW and VRW must be positive and finite on every axis");
   }
@@ -105,8 +107,7 @@ void Preintegration::Repropagate(const Vec3& gyro_bias, const Vec3& accel_bias) 
   if (!options_.keep_records && num_samples_ > 0) {
     throw Error("preintegration: Repropagate needs the records (keep_records)");
   }
-  bg_ = gyro_bias;
-  ba_ = accel_bias;
+  bias_ = imu::MakeImuCorrection(gyro_bias, accel_bias);
   Reset();
   for (size_t k = 1; k < samples_.size(); ++k) {
     Step(samples_[k - 1], dts_[k - 1], samples_[k], dts_[k]);
@@ -116,12 +117,8 @@ void Preintegration::Repropagate(const Vec3& gyro_bias, const Vec3& accel_bias) 
 void Preintegration::Step(const imu::ImuSample& prev_raw, double prev_dt,
                           const imu::ImuSample& cur_raw, double dt) {
   // Bias-corrected records at the linearisation point, then the shared increment core.
-  imu::ImuSample prev = prev_raw;
-  prev.dtheta_rad -= bg_ * prev_dt;
-  prev.dv_mps -= ba_ * prev_dt;
-  imu::ImuSample cur = cur_raw;
-  cur.dtheta_rad -= bg_ * dt;
-  cur.dv_mps -= ba_ * dt;
+  const imu::ImuSample prev = imu::CorrectImu(prev_raw, prev_dt, bias_);
+  const imu::ImuSample cur = imu::CorrectImu(cur_raw, dt, bias_);
   const ins::BodyIncrement inc =
       ins::CompensateConingSculling(prev, prev_dt, cur, options_.coning_sculling);
   const Vec3& dtheta = inc.dtheta_rad;
@@ -198,15 +195,17 @@ void Preintegration::Step(const imu::ImuSample& prev_raw, double prev_dt,
 }
 
 Mat3 Preintegration::CorrectedDeltaR(const Vec3& gyro_bias) const {
-  return math::ExpSO3(J_R_bg_ * (gyro_bias - bg_)) * dR_;
+  return math::ExpSO3(J_R_bg_ * (gyro_bias - bias_.gyro_bias_rad_per_s)) * dR_;
 }
 
 Vec3 Preintegration::CorrectedDeltaV(const Vec3& gyro_bias, const Vec3& accel_bias) const {
-  return dV_ + J_V_bg_ * (gyro_bias - bg_) + J_V_ba_ * (accel_bias - ba_);
+  return dV_ + J_V_bg_ * (gyro_bias - bias_.gyro_bias_rad_per_s) +
+         J_V_ba_ * (accel_bias - bias_.accel_bias_mps2);
 }
 
 Vec3 Preintegration::CorrectedDeltaP(const Vec3& gyro_bias, const Vec3& accel_bias) const {
-  return dP_ + J_P_bg_ * (gyro_bias - bg_) + J_P_ba_ * (accel_bias - ba_);
+  return dP_ + J_P_bg_ * (gyro_bias - bias_.gyro_bias_rad_per_s) +
+         J_P_ba_ * (accel_bias - bias_.accel_bias_mps2);
 }
 
 }  // namespace memsgins::graph

@@ -47,15 +47,6 @@ struct NodeCandidate {
   double tol = 0.0;
 };
 
-// One record minus the biases (bg, ba) over its interval dt.
-inline imu::ImuSample RemoveBias(const imu::ImuSample& s, double dt, const Vec3& bg,
-                                  const Vec3& ba) {
-  imu::ImuSample out = s;
-  out.dtheta_rad -= bg * dt;
-  out.dv_mps -= ba * dt;
-  return out;
-}
-
 // Reads a source's records from t0 on, splitting a record where a node falls inside it
 // (ins::SplitSample). Between calls, the records are integrated up to start(); prev() is the
 // record (or split part) ending there, of length prev_dt(); record() the one covering

@@ -15,6 +15,7 @@
 #include "marginals.h"
 #include "memsgins/earth/earth.h"
 #include "memsgins/error.h"
+#include "memsgins/imu/error_model.h"
 #include "memsgins/ins/still_detector.h"
 #include "memsgins/ins/strapdown.h"
 #include "smoother_internal.h"
@@ -27,7 +28,6 @@ using internal::kSameTimeS;
 using internal::kSnapS;
 using internal::NodeCandidate;
 using internal::Num;
-using internal::RemoveBias;
 using internal::Seconds;
 using internal::WalkNodes;
 using math::Quat;
@@ -227,7 +227,7 @@ std::vector<ins::StillInterval> StillIntervals(const SmootherInput& in, const Sm
       EcefState s;
       Vec6 b;
       guess.At(imu[k].t_s, &s, &b);
-      imu[k] = RemoveBias(imu[k], dt, b.head<3>(), b.tail<3>());
+      imu[k] = imu::CorrectImu(imu[k], dt, imu::MakeImuCorrection(b.head<3>(), b.tail<3>()));
     }
     ins::StillDetectorOptions o = vc.still_detector;
     if (!o.llh) o.llh = in.initial_guess.front().state.llh;  // for the gravity magnitude

@@ -892,10 +892,9 @@ std::vector<ins::StillInterval> DetectStillIntervals(const JobData& data) {
   for (size_t k = 0; k < imu.size(); ++k) {
     const filter::SensorRecord& r = filter::SensorAt(ref.sensors, imu[k].t_s);
     const double dt = k > 0 ? imu[k].t_s - imu[k - 1].t_s : imu[1].t_s - imu[0].t_s;
-    imu[k].dtheta_rad =
-        imu[k].dtheta_rad.cwiseQuotient(Vec3::Ones() + r.value.gyro_scale) - r.value.gyro_bias * dt;
-    imu[k].dv_mps =
-        imu[k].dv_mps.cwiseQuotient(Vec3::Ones() + r.value.accel_scale) - r.value.accel_bias * dt;
+    imu[k] = imu::CorrectImu(imu[k], dt,
+                             imu::MakeImuCorrection(r.value.gyro_bias, r.value.accel_bias,
+                                                    r.value.gyro_scale, r.value.accel_scale));
   }
   for (const filter::SensorRecord& r : ref.sensors) {
     bg_std.push_back(r.std.gyro_bias);

@@ -114,8 +114,8 @@ class Preintegration {
   double t_start_s() const { return t_start_s_; }
   double dt_s() const { return dt_s_; }
   int num_samples() const { return num_samples_; }
-  const Vec3& gyro_bias() const { return bg_; }
-  const Vec3& accel_bias() const { return ba_; }
+  const Vec3& gyro_bias() const { return bias_.gyro_bias_rad_per_s; }
+  const Vec3& accel_bias() const { return bias_.accel_bias_mps2; }
   // The records as given: records()[0] ends at t_i, record_dts()[k] is the length of
   // records()[k]'s interval (with keep_records off: the last record only).
   const std::vector<imu::ImuSample>& records() const { return samples_; }
@@ -157,7 +157,9 @@ class Preintegration {
 
   PreintegrationOptions options_;
   Vec3 arw_var_, vrw_var_;  // per-axis spectral densities squared
-  Vec3 bg_, ba_;
+  // The bias linearisation point, as the records' correction (imu/error_model.h CorrectImu;
+  // no scale factors).
+  imu::ImuCorrection bias_;
   double t_start_s_ = 0.0;
   // samples_[0] is the record ending at t_i; dts_[k] the interval of samples_[k].
   std::vector<imu::ImuSample> samples_;

@@ -184,6 +184,53 @@ class ImuCorruptor final {
   bool has_prev_ = false;
 };
 
+// ---- The estimators' IMU correction (the one definition the KF, the smoother and the
+// pipeline's still detection use) ----
+//
+// An estimator models one record's raw increments over its interval dt as
+//   raw = (1 + s) o (x + b dt)      (per axis of the body frame, FRD)
+// with b the bias [rad/s | m/s^2] and s the scale-factor error [-] it estimates. The
+// corrected increments x [rad | m/s] are
+//   x = raw o g - b dt,   g = 1 / (1 + s)   (the inverse gain, ImuInverseGain)
+// g is formed once per estimate and multiplies each record; an estimator without scale-factor
+// states (the smoother) has g = 1, so x = raw - b dt exactly. Unlike ImuCompensator (the
+// calibration's full inverse), this is the estimators' model only: no output scale,
+// nonlinearity or misalignment.
+struct ImuCorrection {
+  Vec3 gyro_bias_rad_per_s = Vec3::Zero();
+  Vec3 accel_bias_mps2 = Vec3::Zero();
+  Vec3 gyro_inverse_gain = Vec3::Ones();   // 1 / (1 + s_g) per axis [-]
+  Vec3 accel_inverse_gain = Vec3::Ones();  // 1 / (1 + s_a) per axis [-]
+};
+
+// 1 / (1 + s) per axis for a scale-factor error s [-] (> -1).
+inline Vec3 ImuInverseGain(const Vec3& scale_factor) {
+  return (Vec3::Ones() + scale_factor).cwiseInverse();
+}
+
+// One triad's increment [rad | m/s] over dt_s less its estimated errors: raw o g - b dt.
+inline Vec3 CorrectImuIncrement(const Vec3& raw, const Vec3& inverse_gain, const Vec3& bias,
+                                double dt_s) {
+  return raw.cwiseProduct(inverse_gain) - bias * dt_s;
+}
+
+// The correction for biases and scale-factor errors (zero: biases only).
+inline ImuCorrection MakeImuCorrection(const Vec3& gyro_bias_rad_per_s, const Vec3& accel_bias_mps2,
+                                       const Vec3& gyro_scale = Vec3::Zero(),
+                                       const Vec3& accel_scale = Vec3::Zero()) {
+  return ImuCorrection{gyro_bias_rad_per_s, accel_bias_mps2, ImuInverseGain(gyro_scale),
+                       ImuInverseGain(accel_scale)};
+}
+
+// A record (t_s and the odometer copied) with both triads corrected over its interval dt_s.
+inline ImuSample CorrectImu(const ImuSample& raw, double dt_s, const ImuCorrection& c) {
+  ImuSample out = raw;
+  out.dtheta_rad =
+      CorrectImuIncrement(raw.dtheta_rad, c.gyro_inverse_gain, c.gyro_bias_rad_per_s, dt_s);
+  out.dv_mps = CorrectImuIncrement(raw.dv_mps, c.accel_inverse_gain, c.accel_bias_mps2, dt_s);
+  return out;
+}
+
 // ---- Compensate (invert the deterministic part with calibration values) ----
 //
 // Inverts output_scale, (I + S), the turn-on bias b, the nonlinearity and M exactly:
