@@ -7,6 +7,7 @@
 #include "memsgins/earth/earth.h"
 #include "memsgins/error.h"
 #include "memsgins/graph/rotation_manifold.h"
+#include "memsgins/ins/vehicle_frame.h"
 
 namespace memsgins::graph {
 namespace {
@@ -315,19 +316,6 @@ bool PositiveFinite(double x) { return x > 0.0 && std::isfinite(x); }
 
 }  // namespace
 
-Vec3 ConstraintPointVelocity(const Mat3& R_eb, const Vec3& v_e, const Vec3& mounting_rpy,
-                             const Vec3& omega_eb_b, const Vec3& lever_arm_b, Mat3* J_delta,
-                             Mat3* J_v, Mat3* J_mounting) {
-  const Mat3 R_vb = math::DcmFromEuler(mounting_rpy);
-  const Mat3 R_be = R_eb.transpose();
-  const Vec3 u = R_be * v_e + omega_eb_b.cross(lever_arm_b);
-  const Vec3 v_v = R_vb * u;
-  if (J_delta != nullptr) *J_delta = R_vb * R_be * Skew(v_e);
-  if (J_v != nullptr) *J_v = R_vb * R_be;
-  if (J_mounting != nullptr) *J_mounting = -Skew(v_v) * math::EulerRateMatrix(mounting_rpy);
-  return v_v;
-}
-
 ZeroVelocityFactor::ZeroVelocityFactor(double std_mps) {
   if (!PositiveFinite(std_mps)) throw Error("zero-velocity factor: std must be positive");
   inv_std_ = 1.0 / std_mps;
@@ -378,23 +366,22 @@ bool NonHolonomicFactor::Evaluate(double const* const* parameters, double* resid
   const Mat3 R_eb = RotationOf(parameters[0]);
   const Eigen::Map<const Vec3> v_e(parameters[1]), a(parameters[2]);
   const bool want = jacobians != nullptr;
-  Mat3 J_d, J_v, J_a;
-  const Vec3 v_v =
-      ConstraintPointVelocity(R_eb, v_e, a, omega_eb_b_, lever_b_, want ? &J_d : nullptr,
-                              want ? &J_v : nullptr, want ? &J_a : nullptr);
+  ins::ConstraintPointVelocityJacobians J;
+  const Vec3 v_v = ins::ConstraintPointVelocityVehicle(R_eb, v_e, omega_eb_b_, lever_b_, a,
+                                                       want ? &J : nullptr);
   const Eigen::Vector2d w(inv_lat_, inv_vert_);
   residuals[0] = w[0] * v_v.y();
   residuals[1] = w[1] * v_v.z();
   if (!want) return true;
   using M23 = Eigen::Matrix<double, 2, 3>;
   if (jacobians[0] != nullptr) {
-    const M23 j = w.asDiagonal() * J_d.bottomRows<2>();
+    const M23 j = w.asDiagonal() * J.attitude.bottomRows<2>();
     WriteQuatJacobian<2>(j, parameters[0], jacobians[0]);
   }
   if (jacobians[1] != nullptr)
-    WriteJacobian<2, 3>(M23(w.asDiagonal() * J_v.bottomRows<2>()), jacobians[1]);
+    WriteJacobian<2, 3>(M23(w.asDiagonal() * J.velocity.bottomRows<2>()), jacobians[1]);
   if (jacobians[2] != nullptr)
-    WriteJacobian<2, 3>(M23(w.asDiagonal() * J_a.bottomRows<2>()), jacobians[2]);
+    WriteJacobian<2, 3>(M23(w.asDiagonal() * J.mounting.bottomRows<2>()), jacobians[2]);
   return true;
 }
 
@@ -414,19 +401,18 @@ bool OdometerFactor::Evaluate(double const* const* parameters, double* residuals
   const Eigen::Map<const Vec3> v_e(parameters[1]), a(parameters[2]);
   const double scale = parameters[3][0];
   const bool want = jacobians != nullptr;
-  Mat3 J_d, J_v, J_a;
-  const Vec3 v_v =
-      ConstraintPointVelocity(R_eb, v_e, a, omega_eb_b_, lever_b_, want ? &J_d : nullptr,
-                              want ? &J_v : nullptr, want ? &J_a : nullptr);
+  ins::ConstraintPointVelocityJacobians J;
+  const Vec3 v_v = ins::ConstraintPointVelocityVehicle(R_eb, v_e, omega_eb_b_, lever_b_, a,
+                                                       want ? &J : nullptr);
   residuals[0] = inv_std_ * (v_v.x() - (1.0 + scale) * wheel_speed_);
   if (!want) return true;
   using M13 = Eigen::Matrix<double, 1, 3>;
   if (jacobians[0] != nullptr) {
-    const M13 j = inv_std_ * J_d.topRows<1>();
+    const M13 j = inv_std_ * J.attitude.topRows<1>();
     WriteQuatJacobian<1>(j, parameters[0], jacobians[0]);
   }
-  if (jacobians[1] != nullptr) Eigen::Map<M13>{jacobians[1]} = inv_std_ * J_v.topRows<1>();
-  if (jacobians[2] != nullptr) Eigen::Map<M13>{jacobians[2]} = inv_std_ * J_a.topRows<1>();
+  if (jacobians[1] != nullptr) Eigen::Map<M13>{jacobians[1]} = inv_std_ * J.velocity.topRows<1>();
+  if (jacobians[2] != nullptr) Eigen::Map<M13>{jacobians[2]} = inv_std_ * J.mounting.topRows<1>();
   if (jacobians[3] != nullptr) jacobians[3][0] = -inv_std_ * wheel_speed_;
   return true;
 }
@@ -469,7 +455,9 @@ Vec3 IntervalConstraintVelocity(const IntervalPoint& pt, const Vec3& lever_arm_b
   const Vec3 v_tau = c + y - W * y2;
   const Vec3 Et_v = E.transpose() * v_tau;
   const Vec3 z = R_i.transpose() * Et_v;
-  const Vec3 u = dR_c.transpose() * z + pt.omega_eb_b.cross(lever_arm_b);
+  // u at the point (ins/vehicle_frame.h), resolved through node i's body axes: dR_c rotates
+  // the body at the point into them, z is the velocity there in them.
+  const Vec3 u = ins::ConstraintPointVelocityBody(dR_c.transpose(), z, pt.omega_eb_b, lever_arm_b);
   const Mat3 R_vb = math::DcmFromEuler(mounting_rpy);
   const Vec3 v_v = R_vb * u;
   const Mat3 A = R_vb * dR_c.transpose() * R_i.transpose();  // R_vb dR_c^T R_i^T
@@ -484,7 +472,9 @@ Vec3 IntervalConstraintVelocity(const IntervalPoint& pt, const Vec3& lever_arm_b
                          A * ER * pt.J_V_bg;
     J_b->rightCols<3>() = A * ER * pt.J_V_ba;
   }
-  if (J_mounting != nullptr) *J_mounting = -Skew(v_v) * math::EulerRateMatrix(mounting_rpy);
+  if (J_mounting != nullptr) {
+    *J_mounting = ins::ConstraintPointVelocityMountingJacobian(v_v, mounting_rpy);
+  }
   return v_v;
 }
 

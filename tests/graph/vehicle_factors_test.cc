@@ -10,6 +10,7 @@
 #include "graph/vehicle_motion.h"
 #include "memsgins/error.h"
 #include "memsgins/graph/factors.h"
+#include "memsgins/ins/vehicle_frame.h"
 
 namespace memsgins::graph {
 namespace {
@@ -140,8 +141,8 @@ TEST(ConstraintPointVelocity, IsTheForwardSpeedOfTheSimulatedVehicle) {
   std::uniform_real_distribution<double> t(motion.t0_s(), motion.t0_s() + 60.0);
   for (int trial = 0; trial < 200; ++trial) {
     const auto k = motion.At(t(rng));
-    const Vec3 v_v =
-        ConstraintPointVelocity(k.R_eb, k.v_e, vp.mounting_rpy_rad, k.omega_eb_b, vp.lever_arm_b);
+    const Vec3 v_v = ins::ConstraintPointVelocityVehicle(k.R_eb, k.v_e, k.omega_eb_b,
+                                                         vp.lever_arm_b, vp.mounting_rpy_rad);
     EXPECT_LT((v_v - Vec3(k.speed, 0.0, 0.0)).norm(), 1e-9) << trial;
   }
 }

@@ -157,18 +157,15 @@ class PriorFactor final : public ceres::SizedCostFunction<15, 3, 4, 3, 6> {
 // small angles; singular at pitch = +-90 deg), shared by all NHC and odometer factors.
 //
 // The velocity of the constraint point (where the wheels hold the vehicle: e.g. the middle of
-// the rear axle), at lever arm l_b from the IMU centre in the body, in the vehicle frame:
+// the rear axle), at lever arm l_b from the IMU centre in the body, in the vehicle frame, is
+// ins::ConstraintPointVelocityVehicle (ins/vehicle_frame.h) with n = ECEF:
 //   u = R_eb^T v_e + w x l_b,      v_v = R_vb(a) u,
 // w = omega_eb^b, the body rate relative to the Earth, a constant of the factor (the gyro rate
 // around the node less the node's bias guess and the Earth rate; its dependence on the
-// estimates, ~1e-3 rad/s x |l|, is far below the constraint std). Tangent Jacobians:
+// estimates, ~1e-3 rad/s x |l|, is far below the constraint std). Its Jacobians there
+// (ins::ConstraintPointVelocityJacobians) are the factors' tangent ones:
 //   d v_v / d delta = R_vb R_eb^T [v_e]x,   d v_v / d v_e = R_vb R_eb^T,
-//   d v_v / d a = -[v_v]x E(a),  E = math::EulerRateMatrix(a)
-// (d(R x)/d roll = (Rz Ry e_x) x R x, and likewise; E is the Euler-rate matrix).
-Vec3 ConstraintPointVelocity(const Mat3& R_eb, const Vec3& v_e, const Vec3& mounting_rpy,
-                             const Vec3& omega_eb_b, const Vec3& lever_arm_b,
-                             Mat3* J_delta = nullptr, Mat3* J_v = nullptr,
-                             Mat3* J_mounting = nullptr);
+//   d v_v / d a = -[v_v]x E(a),  E = math::EulerRateMatrix(a).
 
 // Zero velocity at a node inside a still interval: r = v_e / sigma (ECEF axes, isotropic).
 // Parameters (v).
@@ -201,7 +198,7 @@ class ZeroAngularRateFactor final : public ceres::SizedCostFunction<3, 4, 4> {
 };
 
 // Non-holonomic constraint: the constraint point moves along the vehicle's forward axis,
-//   r = (v_v,y / sigma_lat, v_v,z / sigma_vert)    (ConstraintPointVelocity).
+//   r = (v_v,y / sigma_lat, v_v,z / sigma_vert)    (ins::ConstraintPointVelocityVehicle).
 // Parameters (q, v, a).
 class NonHolonomicFactor final : public ceres::SizedCostFunction<2, 4, 3, 3> {
  public:
@@ -248,7 +245,8 @@ class OdometerFactor final : public ceres::SizedCostFunction<1, 4, 3, 3, 1> {
 // M1, dP taken at the linearisation point (they only appear times Omega, as in the IMU
 // factor). The neglected terms (Omega^2, the gravity gradient) stay below 1e-4 m/s over 1 s.
 // In the body at t, u = R(tau)^T v(tau) + w x l_b (w the body rate relative to the Earth at
-// t, a constant as for the node factors), v_v = R_vb(a) u. With E = Exp(-Omega tau),
+// t, a constant as for the node factors; ins::ConstraintPointVelocityBody resolved in node i's
+// body axes, u = dR_c^T z + w x l_b), v_v = R_vb(a) u. With E = Exp(-Omega tau),
 // z = R_i^T E^T v(tau):
 //   d u / d delta_i = dR_c^T R_i^T ([E^T v(tau)]x - E^T [y]x + E^T W [y2]x),
 //   d u / d v_i     = dR_c^T R_i^T E^T (I - 2 [Omega]x tau),
