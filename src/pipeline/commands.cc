@@ -13,6 +13,7 @@
 
 #include "memsgins/error.h"
 #include "memsgins/io/nav_file.h"
+#include "memsgins/pipeline/estimators.h"
 #include "memsgins/pipeline/log.h"
 
 namespace memsgins::pipeline {
@@ -166,7 +167,9 @@ int RunFilterCommand(const FilterArgs& args) {
   log.Info("memsgins filter: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} outages",
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
            data.imu.back().t_s - data.imu.front().t_s, data.gnss.size(), data.outages.size());
-  const FilterOutputs f = RunFilter(data, args.rts);
+  EstimatorRequest request;
+  request.rts = args.rts;
+  const EstimatorOutputs f = RunEstimators(data, request);
   stages.End(args.rts ? "kf+rts" : "kf");
   const std::string& dir = cfg.paths.output_dir;
   WriteSolution(f.kf, dir, data);
@@ -229,10 +232,6 @@ double PeakRssMib() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-const Solution& InitialGuessFor(const io::ProcessingConfig& cfg, const FilterOutputs& f) {
-  return (cfg.smoother.init_from == io::SmootherInit::kRts && f.rts) ? *f.rts : f.kf;
-}
-
 }  // namespace
 
 int RunSmoothCommand(const SmoothArgs& args) {
@@ -248,9 +247,6 @@ int RunSmoothCommand(const SmoothArgs& args) {
   log.Info("memsgins smooth: {} ({}), {} IMU records over {:.1f} s{}, {} GNSS fixes used",
            args.config_path, io::ToString(cfg.kind), span.count, span.last_t_s - span.first_t_s,
            data.imu_stream ? " (read as a stream)" : "", data.gnss.size());
-  const bool need_rts = cfg.smoother.init_from == io::SmootherInit::kRts;
-  const FilterOutputs f = RunFilter(data, need_rts);
-  stages.End(need_rts ? "kf+rts" : "kf");
   const std::string& dir = cfg.paths.output_dir;
   // Streamed: DIR/fg.nav is written as the smoother propagates (atomically: it appears only
   // when complete), and the trajectory is kept only for the scoring or the other formats.
@@ -263,31 +259,34 @@ int RunSmoothCommand(const SmoothArgs& args) {
                                 [](io::OutputFormat x) { return x != io::OutputFormat::kNav; });
   std::optional<io::NavFileWriter> nav;
   ins::Trajectory kept;
-  std::function<void(const ins::NavState&)> on_epoch;
+  EstimatorRequest request;
+  request.smoother = true;  // after the KF (and RTS when the smoother starts from it)
+  request.after_filter = [&](const EstimatorOutputs& f) {
+    stages.End(f.rts ? "kf+rts" : "kf");
+    if (streamed && nav_wanted) nav.emplace((std::filesystem::path(dir) / "fg.nav").string());
+  };
   if (streamed) {
-    if (nav_wanted) nav.emplace((std::filesystem::path(dir) / "fg.nav").string());
     // Without a truth or another format, only the epochs the holdout scoring needs.
-    on_epoch = [&](const ins::NavState& s) {
+    request.on_epoch = [&](const ins::NavState& s) {
       if (nav) nav->Add(s);
       if (keep || NearHoldout(data, s.t_s)) kept.push_back(s);
     };
   }
-  std::optional<Solution> fg_or_none = RunSmoother(data, InitialGuessFor(cfg, f), on_epoch);
-  if (!fg_or_none->Failed()) {
+  EstimatorOutputs f = RunEstimators(data, request);
+  if (!f.SmootherFailed()) {
     if (nav) nav->Commit();
   } else {
     nav.reset();  // nothing of a half-written fg.nav is left
     // Keep what the forward pass gives: write the KF (and RTS) result, say what to try.
     WriteSolution(f.kf, dir, data);
     if (f.rts) WriteSolution(*f.rts, dir, data);
-    log.Warn("the smoother failed ({}); the {} result{} written to {} instead{}. Try "
-              "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger "
-              "initial attitude std.",
-              fg_or_none->failure, f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir,
-              streamed ? " (at the KF's covariance steps: the IMU was streamed)" : "");
+    log.Warn("the smoother failed ({}); the {} result{} written to {} instead{}. {}",
+             f.fg_failure, f.rts ? "KF and RTS" : "KF", f.rts ? "s are" : " is", dir,
+             streamed ? " (at the KF's covariance steps: the IMU was streamed)" : "",
+             kSmootherFailureAdvice);
     return kExitSmootherFailed;
   }
-  Solution& fg = *fg_or_none;
+  Solution& fg = *f.fg;
   if (streamed) fg.trajectory = std::move(kept);
   stages.End("smoother");
   WriteSolution(fg, dir, data, /*nav_written=*/streamed);
@@ -311,7 +310,7 @@ int RunSmoothCommand(const SmoothArgs& args) {
       summary["holdout_windows"] = HoldoutWindowsJson(data);
       summary["estimators"]["fg"]["holdout"] = HoldoutToJson(*ho);
     }
-    summary["initial_guess"] = InitialGuessFor(cfg, f).name;
+    summary["initial_guess"] = f.initial_guess;
     summary["total_seconds"] = total;
     summary["stages"] = stages.Json();
     summary["peak_rss_mib"] = PeakRssMib();

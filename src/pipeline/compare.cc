@@ -10,6 +10,7 @@
 #include "memsgins/io/atomic_file.h"
 #include "memsgins/io/solution_files.h"
 #include "memsgins/pipeline/commands.h"
+#include "memsgins/pipeline/estimators.h"
 #include "memsgins/pipeline/log.h"
 
 namespace memsgins::pipeline {
@@ -120,23 +121,22 @@ int RunCompareCommand(const CompareArgs& args) {
            args.config_path, io::ToString(cfg.kind), data.imu.size(),
            data.imu.back().t_s - data.imu.front().t_s, data.gnss.size(), data.outages.size());
 
-  FilterOutputs f = RunFilter(data, true);
-  WriteSolution(f.kf, dir, data);
-  WriteSolution(*f.rts, dir, data);
-  const Solution& guess =
-      cfg.smoother.init_from == io::SmootherInit::kRts ? *f.rts : f.kf;
-  std::optional<Solution> fg;
-  std::string fg_failure;
-  Solution smoothed = RunSmoother(data, guess);
-  if (!smoothed.Failed()) {
-    fg = std::move(smoothed);
+  EstimatorRequest request;
+  request.rts = true;
+  request.smoother = true;
+  request.after_filter = [&](const EstimatorOutputs& f) {
+    WriteSolution(f.kf, dir, data);
+    WriteSolution(*f.rts, dir, data);
+  };
+  const EstimatorOutputs f = RunEstimators(data, request);
+  const std::optional<Solution>& fg = f.fg;
+  const std::string& fg_failure = f.fg_failure;
+  if (fg) {
     WriteSolution(*fg, dir, data);
   } else {
     // The KF and RTS results are already written: report and carry on with them.
-    fg_failure = smoothed.failure;
-    log.Warn("the smoother failed ({}); the KF and RTS results are written. Try "
-             "smoother.max_iterations higher, smoother.robust_loss: cauchy, or a larger initial "
-             "attitude std.", fg_failure);
+    log.Warn("the smoother failed ({}); the KF and RTS results are written. {}", fg_failure,
+             kSmootherFailureAdvice);
   }
 
   std::vector<const Solution*> sols = {&f.kf, &*f.rts};

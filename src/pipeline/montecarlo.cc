@@ -17,6 +17,7 @@
 #include "memsgins/eval/metrics.h"
 #include "memsgins/eval/plots.h"
 #include "memsgins/io/atomic_file.h"
+#include "memsgins/pipeline/estimators.h"
 #include "memsgins/pipeline/job.h"
 #include "memsgins/pipeline/log.h"
 #include "memsgins/sim/scenario.h"
@@ -57,14 +58,17 @@ nlohmann::json RunOne(const sim::Scenario& scenario, std::uint64_t seed, bool sm
   io::ProcessingConfig cfg = sim::MakeProcessingConfig(scenario, sd, run_dir);
   if (!vehicle.empty()) io::ApplyVehiclePreset(vehicle, &cfg);
   const JobData data = PrepareJob(cfg, sd.raw_imu, sd.gnss.fixes, sd.truth);
-  const FilterOutputs f = RunFilter(data, true);
-  std::vector<Solution> sols = {f.kf, *f.rts};
-  if (smoother) {
-    const Solution& guess = cfg.smoother.init_from == io::SmootherInit::kRts ? *f.rts : f.kf;
-    Solution fg = RunSmoother(data, guess);
-    if (fg.Failed()) throw Error("seed " + std::to_string(seed) + ": the smoother failed: " + fg.failure);
-    sols.push_back(std::move(fg));
+  EstimatorRequest request;
+  request.rts = true;
+  request.smoother = smoother;
+  EstimatorOutputs f = RunEstimators(data, request);
+  if (f.SmootherFailed()) {
+    throw Error("seed " + std::to_string(seed) + ": the smoother failed: " + f.fg_failure);
   }
+  std::vector<Solution> sols;
+  sols.push_back(std::move(f.kf));
+  sols.push_back(std::move(*f.rts));
+  if (f.fg) sols.push_back(std::move(*f.fg));
   nlohmann::json j;
   j["seed"] = seed;
   j["outages"] = data.outages.size();
