@@ -108,62 +108,13 @@ eval::BiasSeries ToBiasSeries(const std::string& name, const std::vector<io::Imu
   return b;
 }
 
-}  // namespace
-
-int RunCompareCommand(const CompareArgs& args) {
+// The figures of report.md in DIR, each with its caption (a failed one is warned about and
+// kept with its message; report.md shows the ones made).
+std::vector<std::pair<std::string, eval::PlotResult>> CompareFigures(
+    const JobData& data, const std::string& dir, const std::vector<const Solution*>& sols,
+    const std::vector<std::optional<Score>>& scores,
+    const std::vector<std::optional<eval::HoldoutScore>>& holdout) {
   Log& log = Log::Get();
-  const auto t0 = std::chrono::steady_clock::now();
-  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
-  const JobData data = LoadJob(cfg, false, HoldoutOf(args.holdout));
-  const std::string& dir = cfg.paths.output_dir;
-  log.Info("memsgins compare: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} "
-           "outages",
-           args.config_path, io::ToString(cfg.kind), data.imu.size(),
-           data.imu.back().t_s - data.imu.front().t_s, data.gnss.size(), data.outages.size());
-
-  EstimatorRequest request;
-  request.rts = true;
-  request.smoother = true;
-  request.after_filter = [&](const EstimatorOutputs& f) {
-    WriteSolution(f.kf, dir, data);
-    WriteSolution(*f.rts, dir, data);
-  };
-  const EstimatorOutputs f = RunEstimators(data, request);
-  const std::optional<Solution>& fg = f.fg;
-  const std::string& fg_failure = f.fg_failure;
-  if (fg) {
-    WriteSolution(*fg, dir, data);
-  } else {
-    // The KF and RTS results are already written: report and carry on with them.
-    log.Warn("the smoother failed ({}); the KF and RTS results are written. {}", fg_failure,
-             kSmootherFailureAdvice);
-  }
-
-  std::vector<const Solution*> sols = {&f.kf, &*f.rts};
-  if (fg) sols.push_back(&*fg);
-  WriteVehicleOutputs(data, sols);
-  std::vector<std::optional<Score>> scores;
-  std::vector<std::optional<eval::HoldoutScore>> holdout;
-  nlohmann::json doc;
-  doc["config"] = args.config_path;
-  doc["config_kind"] = io::ToString(cfg.kind);
-  doc["imu_records"] = data.imu.size();
-  doc["duration_s"] = data.imu.back().t_s - data.imu.front().t_s;
-  doc["gnss_used"] = data.gnss.size();
-  doc["vehicle"] = VehicleJson(data);
-  if (!data.noise_tuning.is_null()) doc["noise_tuning"] = data.noise_tuning;
-  doc["outages"] = nlohmann::json::array();
-  for (const auto& w : data.outages) doc["outages"].push_back({w.start_s, w.end_s});
-  if (!data.holdout.empty()) doc["holdout_windows"] = HoldoutWindowsJson(data);
-  if (!fg_failure.empty()) doc["smoother_failure"] = fg_failure;
-  for (const Solution* s : sols) {
-    scores.push_back(ScoreSolution(*s, data));
-    holdout.push_back(ScoreHoldoutOf(*s, data));
-    doc["estimators"][s->name] = EstimatorJson(*s, scores.back());
-    if (holdout.back()) doc["estimators"][s->name]["holdout"] = HoldoutToJson(*holdout.back());
-  }
-
-  // Figures.
   std::vector<eval::PlotSolution> ps;
   for (size_t i = 0; i < sols.size(); ++i) {
     ps.push_back(eval::PlotSolution{sols[i]->name, &sols[i]->trajectory,
@@ -234,14 +185,77 @@ int RunCompareCommand(const CompareArgs& args) {
   }
   {
     std::vector<eval::BiasSeries> bs;
-    if (!cfg.paths.truth_imu_errors.empty() && fs::exists(cfg.paths.truth_imu_errors)) {
-      bs.push_back(ToBiasSeries("truth", io::ReadImuErrorFile(cfg.paths.truth_imu_errors)));
+    const std::string& truth_errors = data.config.paths.truth_imu_errors;
+    if (!truth_errors.empty() && fs::exists(truth_errors)) {
+      bs.push_back(ToBiasSeries("truth", io::ReadImuErrorFile(truth_errors)));
     }
     for (const Solution* s : sols) bs.push_back(ToBiasSeries(s->name, s->sensor_records));
     fig(bs.front().name == "truth" ? "Estimated against true sensor biases"
                                    : "Estimated sensor biases",
         eval::PlotBiases(png("biases.png"), bs));
   }
+
+  return figs;
+}
+
+}  // namespace
+
+int RunCompareCommand(const CompareArgs& args) {
+  Log& log = Log::Get();
+  const auto t0 = std::chrono::steady_clock::now();
+  const io::ProcessingConfig cfg = LoadConfigFor(args.config_path, args.out_dir, args.vehicle);
+  const JobData data = LoadJob(cfg, false, HoldoutOf(args.holdout));
+  const std::string& dir = cfg.paths.output_dir;
+  log.Info("memsgins compare: {} ({}), {} IMU records over {:.1f} s, {} GNSS fixes used, {} "
+           "outages",
+           args.config_path, io::ToString(cfg.kind), data.imu.size(),
+           data.imu.back().t_s - data.imu.front().t_s, data.gnss.size(), data.outages.size());
+
+  EstimatorRequest request;
+  request.rts = true;
+  request.smoother = true;
+  request.after_filter = [&](const EstimatorOutputs& f) {
+    WriteSolution(f.kf, dir, data);
+    WriteSolution(*f.rts, dir, data);
+  };
+  const EstimatorOutputs f = RunEstimators(data, request);
+  const std::optional<Solution>& fg = f.fg;
+  const std::string& fg_failure = f.fg_failure;
+  if (fg) {
+    WriteSolution(*fg, dir, data);
+  } else {
+    // The KF and RTS results are already written: report and carry on with them.
+    log.Warn("the smoother failed ({}); the KF and RTS results are written. {}", fg_failure,
+             kSmootherFailureAdvice);
+  }
+
+  std::vector<const Solution*> sols = {&f.kf, &*f.rts};
+  if (fg) sols.push_back(&*fg);
+  WriteVehicleOutputs(data, sols);
+  std::vector<std::optional<Score>> scores;
+  std::vector<std::optional<eval::HoldoutScore>> holdout;
+  nlohmann::json doc;
+  doc["config"] = args.config_path;
+  doc["config_kind"] = io::ToString(cfg.kind);
+  doc["imu_records"] = data.imu.size();
+  doc["duration_s"] = data.imu.back().t_s - data.imu.front().t_s;
+  doc["gnss_used"] = data.gnss.size();
+  doc["vehicle"] = VehicleJson(data);
+  if (!data.noise_tuning.is_null()) doc["noise_tuning"] = data.noise_tuning;
+  doc["outages"] = nlohmann::json::array();
+  for (const auto& w : data.outages) doc["outages"].push_back({w.start_s, w.end_s});
+  if (!data.holdout.empty()) doc["holdout_windows"] = HoldoutWindowsJson(data);
+  if (!fg_failure.empty()) doc["smoother_failure"] = fg_failure;
+  for (const Solution* s : sols) {
+    scores.push_back(ScoreSolution(*s, data));
+    holdout.push_back(ScoreHoldoutOf(*s, data));
+    doc["estimators"][s->name] = EstimatorJson(*s, scores.back());
+    if (holdout.back()) doc["estimators"][s->name]["holdout"] = HoldoutToJson(*holdout.back());
+  }
+
+  const std::vector<std::pair<std::string, eval::PlotResult>> figs =
+      CompareFigures(data, dir, sols, scores, holdout);
+  const auto png = [&](const std::string& n) { return (fs::path(dir) / n).string(); };
 
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   doc["total_seconds"] = total;
