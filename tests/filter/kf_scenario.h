@@ -144,6 +144,28 @@ inline ins::GnssSeries MakeGnss(const Truth& truth, double period_s, double offs
   return out;
 }
 
+// Gives each fix the antenna's velocity relative to the Earth, v_n + R_nb (w x l_b) with
+// w = omega_eb^b from the clean increments of the record around it, plus white noise std.
+inline void AddGnssVelocity(const Truth& truth, const Vec3& vel_std_ned_mps, const Vec3& lever_b,
+                            imu::GaussianRng& rng, ins::GnssSeries* fixes) {
+  const double t0 = truth.nav.front().t_s;
+  const double dt = truth.nav[1].t_s - t0;
+  for (ins::GnssSample& g : *fixes) {
+    const size_t k =
+        std::min(truth.nav.size() - 2, static_cast<size_t>((g.t_s - t0) / dt + 1e-9));
+    const ins::NavState& a = truth.nav[k];
+    const ins::NavState& b = truth.nav[k + 1];
+    const double w = (g.t_s - a.t_s) / (b.t_s - a.t_s);
+    const Mat3 R_nb = a.q_nb.slerp(w, b.q_nb).toRotationMatrix();
+    const Vec3 omega_ib_b = truth.imu[k + 1].dtheta_rad / dt;
+    const Vec3 omega_eb_b = omega_ib_b - R_nb.transpose() * earth::EarthRateNed(a.llh.x());
+    g.has_velocity = true;
+    g.v_ned_mps = (1.0 - w) * a.v_n + w * b.v_n + R_nb * omega_eb_b.cross(lever_b) +
+                  vel_std_ned_mps.cwiseProduct(Normal3(rng));
+    g.vel_std_ned_mps = vel_std_ned_mps;
+  }
+}
+
 // A MEMS-like noise set with random-constant biases.
 inline imu::ImuNoise MemsNoise() {
   imu::ImuNoise n;

@@ -6,6 +6,7 @@
 
 #include "filter/kf_scenario.h"
 #include "memsgins/error.h"
+#include "memsgins/filter/innovation_trace.h"
 #include "memsgins/math/statistics.h"
 
 namespace memsgins::filter {
@@ -408,6 +409,64 @@ TEST(KfTest, LeverArmKnownAndEstimated) {
               4.0 * last.std.lever_arm_b(i) + 1e-3)
         << i;
   }
+}
+
+// GNSS velocity of a 2.3 m lever arm on a weaving drive turning at 0.15 rad/s: (nearly) every
+// velocity is used, its mean NIS is in the chi-square band (the lever-arm term w x l, about
+// 0.27 m/s here, is right: left out, it would be 5 sigma of the 5 cm/s std), and the velocity
+// error falls against positions only.
+TEST(KfTest, GnssVelocityWithLeverArmIsConsistent) {
+  static const Truth truth = [] {
+    Motion m = Weave(150.0);
+    m.yaw_rate_rad_s = 0.15;
+    return MakeTruth(StartState(), m);
+  }();
+  ScenarioSetup setup;
+  setup.lever_b = Vec3(1.5, -1.0, -1.5);
+  constexpr int kSeeds = 4;
+  const Vec3 vel_std = Vec3::Constant(0.05);
+  double nis_sum = 0.0, sq_pos_only = 0.0, sq_with_vel = 0.0;
+  int used = 0, epochs = 0, lever_term_big = 0;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    ScenarioRun r = RunSeed(truth, setup, 70 + seed);
+    imu::GaussianRng rng(imu::MixSeed(seed, 71));
+    ins::GnssSeries with_vel = r.gnss;
+    AddGnssVelocity(truth, vel_std, setup.lever_b, rng, &with_vel);
+    const KfResult kf = RunForwardKf(r.imu, with_vel, r.init, setup.noise, setup.options);
+    EXPECT_LE(kf.gnss.velocity_rejected, 1);  // the 0.9999 gate, 150 epochs
+    used += kf.gnss.velocity_used;
+    nis_sum += kf.gnss.velocity_mean_nis * kf.gnss.velocity_used;
+    for (size_t j = truth.nav.size() / 2; j < truth.nav.size(); j += 50) {
+      sq_pos_only += (r.kf.trajectory[j].v_n - truth.nav[j].v_n).squaredNorm();
+      sq_with_vel += (kf.trajectory[j].v_n - truth.nav[j].v_n).squaredNorm();
+      ++epochs;
+    }
+    for (const ins::GnssSample& g : with_vel) {
+      const size_t j = EpochAt(truth.nav, g.t_s);
+      if ((g.v_ned_mps - truth.nav[j].v_n).norm() > 0.15) ++lever_term_big;
+    }
+  }
+  EXPECT_GE(used, kSeeds * 150 - 4);  // not the first fix: before the first record, no rate
+  EXPECT_GT(lever_term_big, used / 2);  // the w x l term matters in this test
+  const double mean_nis = nis_sum / used;
+  EXPECT_GT(mean_nis, math::ChiSquareQuantile(5e-4, 3.0 * used) / used);
+  EXPECT_LT(mean_nis, math::ChiSquareQuantile(1.0 - 5e-4, 3.0 * used) / used);
+  EXPECT_LT(std::sqrt(sq_with_vel / epochs), 0.7 * std::sqrt(sq_pos_only / epochs));
+}
+
+// An innovation trace holds positions only: velocity in the fixes with use_velocity throws.
+TEST(KfTest, TraceRefusesGnssVelocity) {
+  const Truth& truth = WeaveTruth();
+  ScenarioSetup setup;
+  ScenarioRun r = RunSeed(truth, setup, 5);
+  imu::GaussianRng rng(imu::MixSeed(5, 71));
+  AddGnssVelocity(truth, Vec3::Constant(0.05), setup.lever_b, rng, &r.gnss);
+  InnovationTrace trace;
+  KfOptions o = setup.options;
+  o.trace = &trace;
+  EXPECT_THROW(RunForwardKf(r.imu, r.gnss, r.init, setup.noise, o), Error);
+  o.gnss.use_velocity = false;
+  EXPECT_NO_THROW(RunForwardKf(r.imu, r.gnss, r.init, setup.noise, o));
 }
 
 TEST(KfTest, ScaleFactorStatesRun) {

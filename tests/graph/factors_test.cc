@@ -172,6 +172,45 @@ TEST(GnssFactor, RejectsZeroOrNanStd) {
   EXPECT_THROW(GnssFactor(fix, Vec3::Zero()), Error);
 }
 
+// The antenna velocity factor: Jacobians against central differences, and its value the NED
+// antenna velocity error (v + R (w x l) against the fix) over the std.
+TEST(GnssVelocityFactor, JacobiansAndValueOverRandomStates) {
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    ins::GnssSample fix;
+    fix.t_s = trial;
+    fix.llh = Vec3(-1.4 + 2.8 * u01(rng), -3.0 + 6.0 * u01(rng), 3000.0 * u01(rng));
+    fix.has_velocity = true;
+    fix.v_ned_mps = Uniform3(rng, 30.0);
+    fix.vel_std_ned_mps = Vec3(0.01 + u01(rng), 0.02 + u01(rng), 0.05 + u01(rng));
+    const Vec3 lever = Uniform3(rng, 2.0);
+    const Vec3 omega = Uniform3(rng, 1.0);
+    GnssVelocityFactor f(fix, omega, lever, 1e-3);
+    const Quat q = math::ExpQuat(Uniform3(rng, 3.0));
+    const Mat3 R_en = earth::RotationEcefFromNed(fix.llh.x(), fix.llh.y());
+    const Vec3 v = R_en * fix.v_ned_mps + Uniform3(rng, 1.0);
+    Blocks blocks = {ToVec(q), ToVec(v)};
+    ExpectJacobiansMatch(f, blocks, {true, false}, {1e-6, 1e-5}, 1e-6, "GnssVelocityFactor",
+                         trial);
+    const Eigen::VectorXd r = testing::EvaluateResidual(f, blocks);
+    const Vec3 err_ned =
+        R_en.transpose() * (v + q.toRotationMatrix() * omega.cross(lever)) - fix.v_ned_mps;
+    EXPECT_LT((r - err_ned.cwiseQuotient(fix.vel_std_ned_mps)).norm(), 1e-9);
+  }
+}
+
+TEST(GnssVelocityFactor, RejectsAFixWithoutVelocityOrWithABadStd) {
+  ins::GnssSample fix;
+  fix.llh = Vec3(0.5, 0.1, 10.0);
+  EXPECT_THROW(GnssVelocityFactor(fix, Vec3::Zero(), Vec3::Zero(), 1e-3), Error);
+  fix.has_velocity = true;
+  fix.vel_std_ned_mps = Vec3(0.1, std::nan(""), 0.1);
+  EXPECT_THROW(GnssVelocityFactor(fix, Vec3::Zero(), Vec3::Zero(), 1e-3), Error);
+  fix.vel_std_ned_mps = Vec3(0.1, 0.0, 0.1);  // floored: accepted
+  EXPECT_NO_THROW(GnssVelocityFactor(fix, Vec3::Zero(), Vec3::Zero(), 1e-3));
+}
+
 TEST(PriorFactor, JacobiansOverRandomStates) {
   std::mt19937 rng(41);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
