@@ -140,19 +140,17 @@ void WriteVehicleOutputs(const JobData& data, const std::vector<const Solution*>
              ins::TotalStillDuration(data.still_intervals), path);
   }
   for (const Solution* s : solutions) {
-    if (!s->diagnostics.contains("vehicle")) continue;
-    const nlohmann::json& j = s->diagnostics["vehicle"];
+    if (!s->diagnostics.vehicle) continue;
+    const VehicleDiagnostics& v = *s->diagnostics.vehicle;
+    const math::Vec3 rpy_deg = v.mounting_rpy_rad * math::kRadToDeg;
     std::string line = fmt::format("{}: vehicle mounting roll/pitch/yaw {:.3f} {:.3f} {:.3f} deg",
-                                   s->name, j["mounting_rpy_deg"][0].get<double>(),
-                                   j["mounting_rpy_deg"][1].get<double>(),
-                                   j["mounting_rpy_deg"][2].get<double>());
-    if (j.contains("mounting_std_deg")) {
-      line += fmt::format(" (std pitch {:.3f}, yaw {:.3f})", j["mounting_std_deg"][1].get<double>(),
-                          j["mounting_std_deg"][2].get<double>());
+                                   s->name, rpy_deg.x(), rpy_deg.y(), rpy_deg.z());
+    if (v.mounting_std_rad) {
+      line += fmt::format(" (std pitch {:.3f}, yaw {:.3f})",
+                          v.mounting_std_rad->y() * math::kRadToDeg,
+                          v.mounting_std_rad->z() * math::kRadToDeg);
     }
-    if (j.contains("odometer_scale_ppm")) {
-      line += fmt::format(", odometer scale {:.0f} ppm", j["odometer_scale_ppm"].get<double>());
-    }
+    if (v.odometer_scale) line += fmt::format(", odometer scale {:.0f} ppm", *v.odometer_scale * 1e6);
     log.Info("{}", line);
   }
 }
@@ -193,11 +191,7 @@ int RunFilterCommand(const FilterArgs& args) {
   for (const Solution* s : sols) {
     scores.push_back(ScoreSolution(*s, data));
     holdout.push_back(ScoreHoldoutOf(*s, data));
-    nlohmann::json e = s->diagnostics;
-    e["seconds"] = s->seconds;
-    if (scores.back()) e["errors"] = ScoreToJson(*scores.back());
-    if (holdout.back()) e["holdout"] = HoldoutToJson(*holdout.back());
-    summary["estimators"][s->name] = e;
+    summary["estimators"][s->name] = EstimatorJson(*s, scores.back(), holdout.back());
   }
   stages.End("score");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -207,9 +201,9 @@ int RunFilterCommand(const FilterArgs& args) {
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
   log.Info("{}", FormatTable(sols, scores, holdout));
-  const auto& g = f.kf.diagnostics["gnss"];
-  log.Info("GNSS: {} used, {} rejected by the gate; outputs in {} ({:.2f} s in all)",
-           g["used"].get<int>(), g["rejected"].get<int>(), dir, total);
+  const UpdateCounts& g = f.kf.diagnostics.gnss->positions;
+  log.Info("GNSS: {} used, {} rejected by the gate; outputs in {} ({:.2f} s in all)", g.used,
+           g.rejected, dir, total);
   return 0;
 }
 
@@ -217,13 +211,6 @@ int RunFilterCommand(const FilterArgs& args) {
 
 namespace memsgins::pipeline {
 namespace {
-
-nlohmann::json EstimatorJson(const Solution& s, const std::optional<Score>& sc) {
-  nlohmann::json e = s.diagnostics;
-  e["seconds"] = s.seconds;
-  if (sc) e["errors"] = ScoreToJson(*sc);
-  return e;
-}
 
 // Peak resident memory of this process so far [MiB] (getrusage; Linux reports KiB).
 double PeakRssMib() {
@@ -305,11 +292,8 @@ int RunSmoothCommand(const SmoothArgs& args) {
     summary["imu_streamed"] = streamed;
     summary["vehicle"] = VehicleJson(data);
     if (!data.noise_tuning.is_null()) summary["noise_tuning"] = data.noise_tuning;
-    summary["estimators"]["fg"] = EstimatorJson(fg, sc);
-    if (ho) {
-      summary["holdout_windows"] = HoldoutWindowsJson(data);
-      summary["estimators"]["fg"]["holdout"] = HoldoutToJson(*ho);
-    }
+    summary["estimators"]["fg"] = EstimatorJson(fg, sc, ho);
+    if (ho) summary["holdout_windows"] = HoldoutWindowsJson(data);
     summary["initial_guess"] = f.initial_guess;
     summary["total_seconds"] = total;
     summary["stages"] = stages.Json();
@@ -317,10 +301,9 @@ int RunSmoothCommand(const SmoothArgs& args) {
     WriteJson((std::filesystem::path(dir) / "summary.json").string(), summary);
   }
   log.Info("{}", FormatTable({&fg}, {sc}, {ho}));
-  const auto& so = fg.diagnostics["solver"];
-  log.Info("solver: {} nodes, {} iterations, {}; outputs in {} ({:.2f} s in all)",
-           so["nodes"].get<size_t>(), so["iterations"].get<int>(),
-           so["converged"].get<bool>() ? "converged" : "NOT converged", dir, total);
+  const SolverDiagnostics& so = *fg.diagnostics.solver;
+  log.Info("solver: {} nodes, {} iterations, {}; outputs in {} ({:.2f} s in all)", so.nodes,
+           so.iterations, so.converged ? "converged" : "NOT converged", dir, total);
   return 0;
 }
 

@@ -17,13 +17,6 @@ namespace memsgins::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-nlohmann::json EstimatorJson(const Solution& s, const std::optional<Score>& sc) {
-  nlohmann::json e = s.diagnostics;
-  e["seconds"] = s.seconds;
-  if (sc) e["errors"] = ScoreToJson(*sc);
-  return e;
-}
-
 std::string MarkdownTable(const std::vector<const Solution*>& sols,
                           const std::vector<std::optional<Score>>& scores) {
   std::string t =
@@ -249,8 +242,7 @@ int RunCompareCommand(const CompareArgs& args) {
   for (const Solution* s : sols) {
     scores.push_back(ScoreSolution(*s, data));
     holdout.push_back(ScoreHoldoutOf(*s, data));
-    doc["estimators"][s->name] = EstimatorJson(*s, scores.back());
-    if (holdout.back()) doc["estimators"][s->name]["holdout"] = HoldoutToJson(*holdout.back());
+    doc["estimators"][s->name] = EstimatorJson(*s, scores.back(), holdout.back());
   }
 
   const std::vector<std::pair<std::string, eval::PlotResult>> figs =
@@ -287,10 +279,9 @@ int RunCompareCommand(const CompareArgs& args) {
     }
     md += "\n\n| estimator | mounting roll / pitch / yaw [deg] |\n|---|---|\n";
     for (const Solution* s : sols) {
-      if (!s->diagnostics.contains("vehicle")) continue;
-      const nlohmann::json& m = s->diagnostics["vehicle"]["mounting_rpy_deg"];
-      md += fmt::format("| {} | {:.3f} / {:.3f} / {:.3f} |\n", s->name, m[0].get<double>(),
-                        m[1].get<double>(), m[2].get<double>());
+      if (!s->diagnostics.vehicle) continue;
+      const math::Vec3 m = s->diagnostics.vehicle->mounting_rpy_rad * math::kRadToDeg;
+      md += fmt::format("| {} | {:.3f} / {:.3f} / {:.3f} |\n", s->name, m.x(), m.y(), m.z());
     }
     md += "\n";
   }

@@ -613,6 +613,15 @@ bool NearHoldout(const JobData& data, double t) {
   return false;
 }
 
+nlohmann::json EstimatorJson(const Solution& s, const std::optional<Score>& score,
+                             const std::optional<eval::HoldoutScore>& holdout) {
+  nlohmann::json e = DiagnosticsJson(s.diagnostics);
+  e["seconds"] = s.seconds;
+  if (score) e["errors"] = ScoreToJson(*score);
+  if (holdout) e["holdout"] = HoldoutToJson(*holdout);
+  return e;
+}
+
 void WriteJson(const std::string& path, const nlohmann::json& doc) {
   io::WriteFileAtomically(path, doc.dump(2) + "\n");
 }
@@ -655,42 +664,35 @@ filter::VehicleOptions MakeVehicleOptions(const io::VehicleSettings& v,
   return o;
 }
 
-nlohmann::json Deg3(const Vec3& v) {
-  return nlohmann::json::array(
-      {v.x() * math::kRadToDeg, v.y() * math::kRadToDeg, v.z() * math::kRadToDeg});
-}
+UpdateCounts Counts(const filter::ConstraintStats& c) { return {c.used, c.rejected, c.mean_nis}; }
 
-nlohmann::json ConstraintJson(const filter::ConstraintStats& c) {
-  return {{"used", c.used}, {"rejected", c.rejected}, {"mean_nis", c.mean_nis}};
-}
-
-// diagnostics["vehicle"] of a KF or RTS solution: the estimates of the last sensor record
+// The vehicle diagnostics of a KF or RTS solution: the estimates of the last sensor record
 // (the mounting and the odometer scale are constants: the forward pass's last estimate and
 // the smoothed one agree), and the KF's update counts.
-nlohmann::json FilterVehicleJson(const io::VehicleSettings& v, const filter::KfOptions& o,
+VehicleDiagnostics FilterVehicle(const io::VehicleSettings& v, const filter::KfOptions& o,
                                  const filter::FilterSolution& f,
                                  const filter::VehicleStats* stats) {
-  nlohmann::json j;
+  VehicleDiagnostics d;
   if (stats != nullptr) {
-    j["zupt"] = ConstraintJson(stats->zero_velocity);
-    j["zero_rate"] = ConstraintJson(stats->zero_angular_rate);
-    j["nhc"] = ConstraintJson(stats->non_holonomic);
-    j["odometer"] = ConstraintJson(stats->odometer);
+    d.zupt = Counts(stats->zero_velocity);
+    d.zero_rate = Counts(stats->zero_angular_rate);
+    d.nhc = Counts(stats->non_holonomic);
+    d.odometer = Counts(stats->odometer);
   }
   const filter::SensorRecord& r = f.sensors.back();
-  j["mounting_rpy_deg"] = Deg3(r.value.mounting_rpy_rad);
-  j["mounting_estimated"] = o.vehicle.MountingObserved();
+  d.mounting_rpy_rad = r.value.mounting_rpy_rad;
+  d.mounting_estimated = o.vehicle.MountingObserved();
   if (o.vehicle.MountingObserved()) {
     // Roll is not a state: its std is the configured prior's.
     Vec3 sd = r.std.mounting_rpy_rad;
     sd.x() = v.mounting_std_rad.x();
-    j["mounting_std_deg"] = Deg3(sd);
+    d.mounting_std_rad = sd;
   }
   if (o.vehicle.odometer.use) {
-    j["odometer_scale_ppm"] = r.value.odometer_scale * 1e6;
-    if (o.vehicle.odometer.EstimateScale()) j["odometer_scale_std_ppm"] = r.std.odometer_scale * 1e6;
+    d.odometer_scale = r.value.odometer_scale;
+    if (o.vehicle.odometer.EstimateScale()) d.odometer_scale_std = r.std.odometer_scale;
   }
-  return j;
+  return d;
 }
 
 filter::KfInit MakeKfInit(const JobData& d) {
@@ -776,20 +778,15 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
       filter::RunForwardKf(*imu, data.gnss, MakeKfInit(data), data.config.noise, opt);
   out.kf = ToSolution("kf", kf);
   out.kf.seconds = SecondsSince(t0);
-  nlohmann::json g = {{"used", kf.gnss.used},
-                      {"rejected", kf.gnss.rejected},
-                      {"in_outage", kf.gnss.in_outage},
-                      {"outside_span", kf.gnss.outside_span},
-                      {"mean_nis", kf.gnss.mean_nis},
-                      {"gate_nis", std::isfinite(kf.gnss.gate_nis) ? nlohmann::json(kf.gnss.gate_nis)
-                                                                   : nlohmann::json(nullptr)}};
-  nlohmann::json rejected = nlohmann::json::array();
-  for (const auto& r : kf.gnss.rejected_epochs) rejected.push_back({{"t_s", r.t_s}, {"nis", r.nis}});
-  g["rejected_epochs"] = rejected;
+  KfGnssDiagnostics g;
+  g.positions = {kf.gnss.used, kf.gnss.rejected, kf.gnss.mean_nis};
+  g.in_outage = kf.gnss.in_outage;
+  g.outside_span = kf.gnss.outside_span;
+  g.gate_nis = kf.gnss.gate_nis;
+  for (const auto& r : kf.gnss.rejected_epochs) g.rejected.emplace_back(r.t_s, r.nis);
   if (kf.gnss.velocity_used + kf.gnss.velocity_rejected > 0) {
-    g["velocity"] = {{"used", kf.gnss.velocity_used},
-                     {"rejected", kf.gnss.velocity_rejected},
-                     {"mean_nis", kf.gnss.velocity_mean_nis}};
+    g.velocity = UpdateCounts{kf.gnss.velocity_used, kf.gnss.velocity_rejected,
+                              kf.gnss.velocity_mean_nis};
   }
   {
     // Whiteness and scale of the KF's normalised GNSS innovations (docs/TUNING.md "Whiteness").
@@ -799,8 +796,8 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
         z.push_back(e.normalized.cast<double>());
       }
     }
-    const std::vector<WhitenessReport> w = TestWhitenessPerAxis(z);
-    g["whiteness"] = WhitenessJson(w);
+    g.whiteness = TestWhitenessPerAxis(z);
+    const std::vector<WhitenessReport>& w = g.whiteness;
     std::string coloured, scale;
     for (const WhitenessReport& x : w) {
       // Correlated innovations well inside their std (mean square < 0.5: the GNSS std
@@ -819,9 +816,9 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
                coloured);
     }
   }
-  out.kf.diagnostics["gnss"] = g;
-  out.kf.diagnostics["state_size"] = kf.state_size;
-  if (veh.Any()) out.kf.diagnostics["vehicle"] = FilterVehicleJson(veh, opt, kf, &kf.vehicle);
+  out.kf.diagnostics.gnss = std::move(g);
+  out.kf.diagnostics.state_size = kf.state_size;
+  if (veh.Any()) out.kf.diagnostics.vehicle = FilterVehicle(veh, opt, kf, &kf.vehicle);
   log.Detail("kf: {} states, {} GNSS used, {} rejected, {:.2f} s", kf.state_size, kf.gnss.used,
              kf.gnss.rejected, out.kf.seconds);
   if (rts) {
@@ -829,8 +826,8 @@ FilterOutputs RunFilter(const JobData& data, bool rts) {
     const filter::RtsResult r = filter::RunRts(kf);
     out.rts = ToSolution("rts", r);
     out.rts->seconds = SecondsSince(t1);
-    out.rts->diagnostics["rts_storage_mib"] = static_cast<double>(kf.rts.Bytes()) / (1 << 20);
-    if (veh.Any()) out.rts->diagnostics["vehicle"] = FilterVehicleJson(veh, opt, r, nullptr);
+    out.rts->diagnostics.rts_storage_mib = static_cast<double>(kf.rts.Bytes()) / (1 << 20);
+    if (veh.Any()) out.rts->diagnostics.vehicle = FilterVehicle(veh, opt, r, nullptr);
   }
   return out;
 }
@@ -920,7 +917,7 @@ nlohmann::json VehicleJson(const JobData& data) {
                       {"nhc", v.non_holonomic},
                       {"odometer", v.odometer.use},
                       {"estimate_mounting", v.estimate_mounting},
-                      {"mounting_rpy_deg", Deg3(v.mounting_rpy_rad)},
+                      {"mounting_rpy_deg", DegreesJson(v.mounting_rpy_rad)},
                       {"lever_arm_frd_m", nlohmann::json::array({v.constraint_point_b_m.x(),
                                                                  v.constraint_point_b_m.y(),
                                                                  v.constraint_point_b_m.z()})}};

@@ -79,11 +79,11 @@ nlohmann::json RunOne(const sim::Scenario& scenario, std::uint64_t seed, bool sm
     nlohmann::json e = ScoreToJson(*sc);
     e["seconds"] = s.seconds;
     BinnedNees(*sc, s, t0, &e["nees_pos_bins"], &e["nees_att_bins"]);
-    if (s.diagnostics.contains("solver")) {
-      e["converged"] = s.diagnostics["solver"]["converged"];
-      e["iterations"] = s.diagnostics["solver"]["iterations"];
+    if (s.diagnostics.solver) {
+      e["converged"] = s.diagnostics.solver->converged;
+      e["iterations"] = s.diagnostics.solver->iterations;
     }
-    if (s.diagnostics.contains("vehicle")) e["vehicle"] = s.diagnostics["vehicle"];
+    if (s.diagnostics.vehicle) e["vehicle"] = DiagnosticsJson(s.diagnostics)["vehicle"];
     j["estimators"][s.name] = e;
   }
   return j;

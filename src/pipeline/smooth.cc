@@ -24,9 +24,25 @@ graph::SmootherOptions MakeOptions(const io::ProcessingConfig& c) {
   return o;
 }
 
-nlohmann::json Deg3(const math::Vec3& v) {
-  return nlohmann::json::array(
-      {v.x() * math::kRadToDeg, v.y() * math::kRadToDeg, v.z() * math::kRadToDeg});
+SolverDiagnostics SolverOutcome(const graph::SmootherResult& r) {
+  SolverDiagnostics so;
+  so.status = graph::ToString(r.status);
+  so.converged = r.converged;
+  so.iterations = r.iterations;
+  so.solves = r.solves;
+  so.repropagated_intervals = r.repropagated_intervals;
+  so.initial_cost = r.initial_cost;
+  so.final_cost = r.final_cost;
+  so.nodes = r.nodes.size();
+  so.gnss_used = r.num_gnss_used;
+  so.gnss_velocity = r.num_gnss_velocity;
+  so.covariance_ok = r.covariance_ok;
+  so.preintegration_s = r.preintegration_time_s;
+  so.solve_s = r.solve_time_s;
+  so.covariance_s = r.covariance_time_s;
+  so.output_s = r.output_time_s;
+  so.report = r.solver_report;
+  return so;
 }
 
 // The sensor record in force at t (records sorted by time).
@@ -92,9 +108,12 @@ Solution RunSmoother(const JobData& data, const Solution& guess,
   s.seconds = r.total_time_s;
   if (r.status == graph::SolverStatus::kFailed) {
     s.failure = r.failure;
-    s.diagnostics["solver"] = {{"status", graph::ToString(r.status)},
-                               {"failure", r.failure},
-                               {"report", r.solver_report}};
+    SolverDiagnostics so;
+    so.failed = true;
+    so.status = graph::ToString(r.status);
+    so.failure = r.failure;
+    so.report = r.solver_report;
+    s.diagnostics.solver = so;
     return s;
   }
   s.trajectory.reserve(r.dense.size());
@@ -118,36 +137,22 @@ Solution RunSmoother(const JobData& data, const Solution& guess,
     s.std.push_back(eval::EpochStd{sr.t_s, sr.position_ned_m, sr.velocity_ned_mps,
                                    sr.attitude_ned_rad});
   }
-  s.diagnostics["solver"] = {{"status", graph::ToString(r.status)},
-                             {"converged", r.converged},
-                             {"iterations", r.iterations},
-                             {"solves", r.solves},
-                             {"repropagated_intervals", r.repropagated_intervals},
-                             {"initial_cost", r.initial_cost},
-                             {"final_cost", r.final_cost},
-                             {"nodes", r.nodes.size()},
-                             {"gnss_used", r.num_gnss_used},
-                             {"covariance_ok", r.covariance_ok},
-                             {"preintegration_s", r.preintegration_time_s},
-                             {"solve_s", r.solve_time_s},
-                             {"covariance_s", r.covariance_time_s},
-                             {"output_s", r.output_time_s},
-                             {"report", r.solver_report}};
-  if (r.num_gnss_velocity > 0) s.diagnostics["solver"]["gnss_velocity"] = r.num_gnss_velocity;
+  s.diagnostics.solver = SolverOutcome(r);
   if (c.vehicle.Any()) {
     const graph::VehicleConstraints& vc = opt.vehicle;
-    nlohmann::json v = {{"zupt_factors", r.num_zero_velocity + r.num_zero_velocity_between_nodes},
-                        {"zero_rate_factors", r.num_zero_angular_rate},
-                        {"nhc_factors", r.num_nhc + r.num_nhc_between_nodes},
-                        {"odometer_factors", r.num_odometer + r.num_odometer_between_nodes},
-                        {"mounting_rpy_deg", Deg3(r.mounting_rpy_rad)},
-                        {"mounting_estimated", vc.estimate_mounting && r.num_nhc + r.num_odometer > 0}};
-    if (r.mounting_rpy_std_rad.allFinite()) v["mounting_std_deg"] = Deg3(r.mounting_rpy_std_rad);
+    VehicleDiagnostics v;
+    v.zupt_factors = r.num_zero_velocity + r.num_zero_velocity_between_nodes;
+    v.zero_rate_factors = r.num_zero_angular_rate;
+    v.nhc_factors = r.num_nhc + r.num_nhc_between_nodes;
+    v.odometer_factors = r.num_odometer + r.num_odometer_between_nodes;
+    v.mounting_rpy_rad = r.mounting_rpy_rad;
+    v.mounting_estimated = vc.estimate_mounting && r.num_nhc + r.num_odometer > 0;
+    if (r.mounting_rpy_std_rad.allFinite()) v.mounting_std_rad = r.mounting_rpy_std_rad;
     if (vc.odometer.use) {
-      v["odometer_scale_ppm"] = r.odometer_scale * 1e6;
-      if (std::isfinite(r.odometer_scale_std)) v["odometer_scale_std_ppm"] = r.odometer_scale_std * 1e6;
+      v.odometer_scale = r.odometer_scale;
+      if (std::isfinite(r.odometer_scale_std)) v.odometer_scale_std = r.odometer_scale_std;
     }
-    s.diagnostics["vehicle"] = v;
+    s.diagnostics.vehicle = v;
   }
   Log::Get().Detail("fg: {} nodes, {} iterations, cost {:.4g} -> {:.4g}, {}", r.nodes.size(),
                     r.iterations, r.initial_cost, r.final_cost,

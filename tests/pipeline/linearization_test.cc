@@ -91,7 +91,7 @@ Processed Process(const sim::Scenario& scenario, const sim::SimulationData& sd, 
   const JobData data = PrepareJob(cfg, sd.raw_imu, sd.gnss.fixes, sd.truth);
   const FilterOutputs f = RunFilter(data, true);
   const Solution fg = RunSmoother(data, *f.rts);
-  EXPECT_TRUE(fg.diagnostics["solver"]["converged"].get<bool>());
+  EXPECT_TRUE(fg.diagnostics.solver->converged);
   // The first turn ends 60 + 12 + 20 + 7.5 s after the start; allow 5 s more.
   const double t_after = data.imu.front().t_s + 104.5;
   Processed r;

@@ -238,14 +238,14 @@ TEST(VehiclePipeline, EstimatorsGainAndFindTheMounting) {
   EXPECT_GT(rts0, 1.2 * rts1);
   EXPECT_GT(fg0, 1.2 * fg1);
   for (const Solution* s : {&f1.kf, &g1}) {
-    const nlohmann::json& m = s->diagnostics["vehicle"]["mounting_rpy_deg"];
+    const nlohmann::json m = DiagnosticsJson(s->diagnostics)["vehicle"]["mounting_rpy_deg"];
     std::printf("  %s mounting pitch %.3f yaw %.3f deg (true 1, 2)\n", s->name.c_str(),
                 m[1].get<double>(), m[2].get<double>());
     EXPECT_NEAR(m[1].get<double>(), 1.0, 0.2) << s->name;
     EXPECT_NEAR(m[2].get<double>(), 2.0, 0.2) << s->name;
   }
-  EXPECT_GT(f1.kf.diagnostics["vehicle"]["zupt"]["used"].get<int>(), 200);
-  EXPECT_GT(g1.diagnostics["vehicle"]["nhc_factors"].get<int>(), 500);
+  EXPECT_GT(f1.kf.diagnostics.vehicle->zupt->used, 200);
+  EXPECT_GT(*g1.diagnostics.vehicle->nhc_factors, 500);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "memsgins/ins/still_detector.h"
 #include "memsgins/io/config.h"
 #include "memsgins/io/solution_files.h"
+#include "memsgins/pipeline/diagnostics.h"
 
 namespace memsgins::pipeline {
 
@@ -134,9 +135,9 @@ struct Solution {
   // why. The solution is then empty and must not be written or scored.
   std::string failure;
   bool Failed() const { return !failure.empty(); }
-  // Estimator-specific statistics; with land-vehicle constraints diagnostics["vehicle"] holds
-  // the update / factor counts and the estimated mounting angles [deg] and odometer scale.
-  nlohmann::json diagnostics = nlohmann::json::object();
+  // Estimator-specific statistics (pipeline/diagnostics.h); with land-vehicle constraints
+  // diagnostics.vehicle holds the update / factor counts, the mounting and odometer scale.
+  Diagnostics diagnostics;
 };
 
 // Writes DIR/<name>.nav, DIR/<name>_std.txt, DIR/<name>_imu_errors.txt.
@@ -168,6 +169,10 @@ filter::KfInit KfInitFor(const JobData& data);
 std::optional<eval::HoldoutScore> ScoreHoldoutOf(const Solution& solution, const JobData& data);
 // The `holdout` block of an estimator in summary.json / comparison.json.
 nlohmann::json HoldoutToJson(const eval::HoldoutScore& score);
+// An estimator's block of summary.json / comparison.json: its diagnostics (DiagnosticsJson),
+// its wall time, its errors against the truth and its holdout scores when there are any.
+nlohmann::json EstimatorJson(const Solution& solution, const std::optional<Score>& score,
+                             const std::optional<eval::HoldoutScore>& holdout);
 // The top-level list of the holdout windows: start_s, end_s, source, fixes_withheld.
 nlohmann::json HoldoutWindowsJson(const JobData& data);
 // The solution's trajectory is needed at these times only for the holdout scoring (a streamed

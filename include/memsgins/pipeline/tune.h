@@ -35,16 +35,7 @@ struct TunedValue {
   bool kept = false;          // not informed by the data (1-sigma > 50 %): the configured value
 };
 
-struct WhitenessReport {
-  std::string axis;  // "north", "east", "down"
-  tune::WhitenessTest test;
-  bool coloured = false;  // p < 0.001 and lag-1 autocorrelation > 0.2
-};
-
-// The whiteness and scale test of each axis (N, E, D) of normalised innovations; coloured
-// when p < 0.001 and the lag-1 autocorrelation exceeds 0.2.
-std::vector<WhitenessReport> TestWhitenessPerAxis(const std::vector<Eigen::Vector3d>& normalized);
-nlohmann::json WhitenessJson(const std::vector<WhitenessReport>& reports);
+// WhitenessReport, TestWhitenessPerAxis, WhitenessJson: pipeline/diagnostics.h.
 
 struct NoiseTuningResult {
   imu::ImuNoise noise;                  // tuned
