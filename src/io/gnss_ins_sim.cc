@@ -149,9 +149,9 @@ struct GnssInsSimImuReader::Columns {
         gaps(nominal_dt_s, max_gap_s) {}
 };
 
-GnssInsSimImuReader::GnssInsSimImuReader(const std::string& folder,
-                                         const GnssInsSimReadOptions& o)
-    : folder_(folder), options_(o) {
+namespace {
+// The folder exists and the nominal IMU rate is positive.
+void CheckFolderAndRate(const std::string& folder, const GnssInsSimReadOptions& o) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) {
     throw InputError(folder, 0, "expected a gnss-ins-sim output folder, got no such folder");
@@ -161,6 +161,13 @@ GnssInsSimImuReader::GnssInsSimImuReader(const std::string& folder,
                      fmt::format("expected a nominal IMU rate > 0 Hz (input.imu_rate_hz), got {}",
                                  o.nominal_rate_hz));
   }
+}
+}  // namespace
+
+GnssInsSimImuReader::GnssInsSimImuReader(const std::string& folder,
+                                         const GnssInsSimReadOptions& o)
+    : folder_(folder), options_(o) {
+  CheckFolderAndRate(folder, o);
   auto file = [&](const std::string& name) { return (fs::path(folder) / name).string(); };
   const std::string run = std::to_string(o.run);
   SimCsv time = *ReadSimCsv(file("time.csv"), 1, true, "the IMU sample times");
@@ -234,15 +241,7 @@ bool GnssInsSimImuReader::Next(imu::ImuSample* sample) {
 }
 
 GnssInsSimData ReadGnssInsSimFolder(const std::string& folder, const GnssInsSimReadOptions& o) {
-  std::error_code ec;
-  if (!fs::is_directory(folder, ec)) {
-    throw InputError(folder, 0, "expected a gnss-ins-sim output folder, got no such folder");
-  }
-  if (!(o.nominal_rate_hz > 0.0)) {
-    throw InputError(folder, 0,
-                     fmt::format("expected a nominal IMU rate > 0 Hz (input.imu_rate_hz), got {}",
-                                 o.nominal_rate_hz));
-  }
+  CheckFolderAndRate(folder, o);
   if (!(o.gnss_std_ned_m.minCoeff() >= kMinGnssStdM)) {
     throw InputError(folder, 0,
                      fmt::format("expected a GNSS std >= {} m for the gnss-ins-sim fixes, got {}",
