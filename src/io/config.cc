@@ -156,15 +156,16 @@ ImuColumnFormat ReadImuFormat(Section& s, Section& input) {
 }
 
 void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
-  const std::string format = input.Word("format", {"files", "gnss_ins_sim"}).value_or("files");
-  c->input_format = format == "gnss_ins_sim" ? InputFormat::kGnssInsSim : InputFormat::kFiles;
+  if (auto w = input.Word("format", WordsOf(internal::kInputFormatWords))) {
+    c->input_format = ValueOf(internal::kInputFormatWords, *w);
+  }
   const bool sim = c->input_format == InputFormat::kGnssInsSim;
   // Keys of one input format only.
   for (const char* key : {"folder", "run", "gnss_std_ned_m", "time_offset_s"}) {
     if (input.Has(key) && !sim) {
       input.Fail(key, fmt::format("expected '{}' with input.format gnss_ins_sim only, got "
                                   "input.format {}",
-                                  key, format));
+                                  key, ToString(c->input_format)));
     }
   }
   for (const char* key : {"imu_path", "gnss_path", "imu_format", "imu_columns", "imu_data",
@@ -695,7 +696,7 @@ const char* ToString(Discretization d) { return WordOf(internal::kDiscretization
 const char* ToString(RobustLoss loss) { return WordOf(internal::kRobustLossWords, loss); }
 const char* ToString(SmootherInit init) { return WordOf(internal::kSmootherInitWords, init); }
 const char* ToString(InputFormat f) {
-  return f == InputFormat::kGnssInsSim ? "gnss_ins_sim" : "files";
+  return WordOf(internal::kInputFormatWords, f);
 }
 const char* ToString(GnssFormat f) { return GnssFormatWord(f); }
 const char* ToString(OutputFormat f) { return WordOf(kOutputFormatWords, f); }

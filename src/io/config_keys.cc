@@ -22,6 +22,8 @@ const std::vector<EnumWord<OutputFormat>> kOutputFormatWords = {{OutputFormat::k
                                                                 {OutputFormat::kSbet, "sbet"}};
 const std::vector<EnumWord<PositionSource>> kPositionSourceWords = {
     {PositionSource::kGiven, "given"}, {PositionSource::kFirstGnss, "first_gnss"}};
+const std::vector<EnumWord<InputFormat>> kInputFormatWords = {
+    {InputFormat::kFiles, "files"}, {InputFormat::kGnssInsSim, "gnss_ins_sim"}};
 
 namespace {
 

@@ -31,6 +31,7 @@ extern const std::vector<EnumWord<RobustLoss>> kRobustLossWords;
 extern const std::vector<EnumWord<SmootherInit>> kSmootherInitWords;
 extern const std::vector<EnumWord<OutputFormat>> kOutputFormatWords;
 extern const std::vector<EnumWord<PositionSource>> kPositionSourceWords;
+extern const std::vector<EnumWord<InputFormat>> kInputFormatWords;
 
 template <typename E>
 const char* WordOf(const std::vector<EnumWord<E>>& table, E value) {

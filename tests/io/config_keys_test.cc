@@ -214,6 +214,7 @@ TEST(ConfigKeysTest, EnumWordsMapBothWays) {
   ExpectBijective(kSmootherInitWords);
   ExpectBijective(kOutputFormatWords);
   ExpectBijective(kPositionSourceWords);
+  ExpectBijective(kInputFormatWords);
   EXPECT_STREQ(ToString(FilterMode::kInsOnly), "ins_only");
   EXPECT_STREQ(ToString(OutputFormat::kSbet), "sbet");
 }
