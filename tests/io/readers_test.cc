@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -288,6 +289,95 @@ TEST(GnssFileTest, ThirteenColumnsTakeStdFromColumnsEightToTen) {
   EXPECT_EQ(g[0].std_ned_m, ins::Vec3(0.01, 0.02, 0.03));
   EXPECT_EQ(g[1].std_ned_m, ins::Vec3(0.04, 0.05, 0.06));
   EXPECT_NEAR(g[1].llh.y(), (244.0 - 360.0) * kPi / 180.0, 1e-14);  // kept in (-pi, pi]
+}
+
+TEST(GnssFileTest, ThirteenColumnsKeepTheVelocityAndItsStd) {
+  TempDir dir;
+  const std::string path = dir.File("gnss13.txt");
+  WriteText(path,
+            "456300 30.5 114.25 20.0  0.1 0.2 0.3  0.01 0.02 0.03  0.4 0.5 0.6\n"
+            "456301 30.5 114.25 20.0  -12.5 3.25 -0.125  0.04 0.05 0.06  0.01 0.02 0.03\n");
+  const ins::GnssSeries g = ReadGnssFile(path);
+  ASSERT_EQ(g.size(), 2u);
+  for (const ins::GnssSample& s : g) EXPECT_TRUE(s.has_velocity);
+  EXPECT_EQ(g[0].v_ned_mps, ins::Vec3(0.1, 0.2, 0.3));
+  EXPECT_EQ(g[0].vel_std_ned_mps, ins::Vec3(0.4, 0.5, 0.6));
+  EXPECT_EQ(g[1].v_ned_mps, ins::Vec3(-12.5, 3.25, -0.125));
+  EXPECT_EQ(g[1].vel_std_ned_mps, ins::Vec3(0.01, 0.02, 0.03));
+  // The 7-column layout has none.
+  const std::string path7 = dir.File("gnss7.txt");
+  WriteText(path7, "456300 30.5 114.25 20.0 0.1 0.2 0.3\n");
+  EXPECT_FALSE(ReadGnssFile(path7).front().has_velocity);
+}
+
+TEST(GnssFileTest, BadVelocityStdNamesFileLineAndColumn) {
+  const std::string good = "100 30 114 20 1 2 3 0.1 0.1 0.2 0.05 0.05 0.05\n";
+  const std::vector<BadLine> cases = {
+      {"zero", good + "101 30 114 20 1 2 3 0.1 0.1 0.2 0 0.05 0.05\n", 2,
+       "expected a velocity std > 0 m/s in column 11 (std_vn), got 0"},
+      {"negative", good + "101 30 114 20 1 2 3 0.1 0.1 0.2 0.05 -0.05 0.05\n", 2,
+       "expected a velocity std > 0 m/s in column 12 (std_ve), got -0.05"},
+      {"tiny", good + "101 30 114 20 1 2 3 0.1 0.1 0.2 0.05 0.05 1e-9\n", 2,
+       "expected a velocity std >= 0.0001 m/s (0.1 mm/s) in column 13 (std_vd), got 1e-09"},
+      {"nan", good + "101 30 114 20 1 2 3 0.1 0.1 0.2 0.05 nan 0.05\n", 2,
+       "expected a finite number in column 12 (std_ve), got 'nan'"},
+      {"inf_velocity", good + "101 30 114 20 1 inf 3 0.1 0.1 0.2 0.05 0.05 0.05\n", 2,
+       "expected a finite number in column 6 (v_e), got 'inf'"},
+      {"first_line", "100 30 114 20 1 2 3 0.1 0.1 0.2 0.05 0 0.05\n", 1,
+       "column 12 (std_ve), got 0"},
+  };
+  TempDir dir;
+  for (const BadLine& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string path = dir.File(c.name + ".gnss");
+    WriteText(path, c.text);
+    ExpectError([&] { ReadGnssFile(path); }, {fmt::format("{}:{}: ", path, c.line), c.expectation});
+  }
+}
+
+TEST(GnssFileTest, ThirteenColumnRoundTripOverManySeeds) {
+  TempDir dir;
+  for (int seed = 0; seed < 20; ++seed) {
+    std::mt19937_64 rng(300 + seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    ins::GnssSeries in(200);
+    double t = 1000.0 * u(rng);
+    for (auto& g : in) {
+      t += 0.1 + u(rng);
+      g.t_s = t;
+      g.llh = ins::Vec3((u(rng) - 0.5) * kPi, (2.0 * u(rng) - 1.0) * kPi * 0.999,
+                        -100.0 + 9000.0 * u(rng));
+      g.std_ned_m = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 3.0 * u(rng));
+      g.has_velocity = true;
+      g.v_ned_mps = ins::Vec3(60.0 * (u(rng) - 0.5), 60.0 * (u(rng) - 0.5), 5.0 * (u(rng) - 0.5));
+      g.vel_std_ned_mps = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 0.1 * u(rng));
+    }
+    const std::string path = dir.File("gnss13.txt");
+    WriteGnssFile(path, in);
+    if (seed == 0) {
+      const std::string text = ReadText(path);
+      const std::string first = text.substr(0, text.find('\n'));
+      EXPECT_EQ(std::count(first.begin(), first.end(), ' '), 12) << first;
+    }
+    const ins::GnssSeries out = ReadGnssFile(path);
+    ASSERT_EQ(out.size(), in.size());
+    for (size_t i = 0; i < in.size(); ++i) {
+      ASSERT_EQ(out[i].t_s, in[i].t_s);
+      ASSERT_NEAR(out[i].llh.x(), in[i].llh.x(), 1e-15);
+      ASSERT_NEAR(out[i].llh.y(), in[i].llh.y(), 1e-15);
+      ASSERT_EQ(out[i].llh.z(), in[i].llh.z());
+      ASSERT_EQ(out[i].std_ned_m, in[i].std_ned_m);
+      ASSERT_TRUE(out[i].has_velocity);
+      ASSERT_EQ(out[i].v_ned_mps, in[i].v_ned_mps);
+      ASSERT_EQ(out[i].vel_std_ned_mps, in[i].vel_std_ned_mps);
+    }
+  }
+  // Fixes with and without a velocity do not share a file.
+  ins::GnssSeries mixed(2);
+  mixed[1].t_s = 1.0;
+  mixed[1].has_velocity = true;
+  const std::string path = dir.File("mixed.txt");
+  ExpectError([&] { WriteGnssFile(path, mixed); }, {path, "1 of 2 GNSS fixes carry a velocity"});
 }
 
 TEST(GnssFileTest, EveryBadInputClassNamesFileLineAndExpectation) {
