@@ -211,7 +211,8 @@ void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
   GnssInputSettings& g = c->gnss_input;
   g.format = GnssFormatFromWord(
       input.Word("gnss_format", GnssFormatWords()).value_or(GnssFormatWord(GnssFormat::kI2nav)));
-  for (const char* key : {"gnss_quality", "gnss_min_std_m", "gnss_leap_seconds"}) {
+  for (const char* key :
+       {"gnss_quality", "gnss_min_std_m", "gnss_leap_seconds", "gnss_velocity_std_mps"}) {
     if (input.Has(key) && g.format != GnssFormat::kRtklibPos) {
       input.Fail(key, fmt::format("expected '{}' with gnss_format rtklib_pos only", key));
     }
@@ -223,6 +224,8 @@ void ReadInputSection(Document& doc, Section& input, ProcessingConfig* c) {
     for (size_t k = 0; k < 6; ++k) g.min_std_m[k + 1] = (*m)[k];
   }
   g.leap_seconds = input.Number("gnss_leap_seconds", Between(0.0, 100.0)).value_or(18.0);
+  g.velocity_std_ned_mps =
+      input.Vector("gnss_velocity_std_mps", Between(kMinGnssVelocityStdMps, 1e3), true);
 }
 
 // vehicle: the land-vehicle constraints (docs/CONFIG.md). Returns its odometer section.
@@ -835,6 +838,10 @@ void SaveConfig(const ProcessingConfig& c, const std::string& path) {
         }
         fmt::format_to(out, "  gnss_min_std_m: [{}]\n", m);
         fmt::format_to(out, "  gnss_leap_seconds: {}\n", Num(c.gnss_input.leap_seconds));
+        if (c.gnss_input.velocity_std_ned_mps) {
+          fmt::format_to(out, "  gnss_velocity_std_mps: {}\n",
+                         Seq(*c.gnss_input.velocity_std_ned_mps));
+        }
       }
     }
   }

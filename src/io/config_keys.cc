@@ -84,6 +84,7 @@ std::vector<KeySpec> MakeKeys() {
       {"gnss", "lever_arm_frd_m", MEMSGINS_MEMBER(lever_arm_b_m)},
       {"gnss", "threshold_m", MEMSGINS_MEMBER(gnss_threshold_m), nullptr, nullptr,
        WithInfinity(pos)},
+      {"gnss", "use_velocity", MEMSGINS_MEMBER(gnss_model.use_velocity)},
 
       {"filter", "mode", MEMSGINS_ENUM(filter.mode, kFilterModeWords)},
       {"filter", "discretization", MEMSGINS_ENUM(filter.discretization, kDiscretizationWords)},

@@ -66,6 +66,7 @@ GnssRead ReadRtklibGnss(const ProcessingConfig& c) {
   o.quality = c.gnss_input.quality;
   o.min_std_m = c.gnss_input.min_std_m;
   o.leap_seconds = c.gnss_input.leap_seconds;
+  o.velocity_std_ned_mps = c.gnss_input.velocity_std_ned_mps;
   RtklibData pos = ReadRtklibPos(c.paths.gnss, o);
   r.fixes = std::move(pos.fixes);
   r.gps_week = pos.gps_week;

@@ -32,6 +32,11 @@ struct Layout {
   int q = -1;
   int sd[3] = {-1, -1, -1};   // sdn sde sdu, or sdx sdy sdz
   int sdc[3] = {-1, -1, -1};  // sdxy sdyz sdzx (ECEF)
+  int vel[3] = {-1, -1, -1};   // vn ve vu, or vx vy vz (out-outvel); all or none
+  int sdv[3] = {-1, -1, -1};   // sdvn sdve sdvu, or sdvx sdvy sdvz; may be absent
+  int sdvc[3] = {-1, -1, -1};  // sdvxy sdvyz sdvzx (ECEF); may be absent
+  bool HasVelocity() const { return vel[0] >= 0; }
+  bool HasVelocityStd() const { return sdv[0] >= 0 && sdv[1] >= 0 && sdv[2] >= 0; }
   int fields = 0;             // fields a data line needs
   std::string column_line;    // the header line the layout came from (empty = assumed)
 };
@@ -50,6 +55,35 @@ std::vector<std::string> Tokens(const std::string& s) {
 }
 
 bool StartsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// Records a velocity column name (RTKLIB's out-outvel columns: vn(m/s) ve(m/s) vu(m/s) sdvn
+// sdve sdvu sdvne sdveu sdvun for lat/lon/height, vx(m/s) vy(m/s) vz(m/s) sdvx sdvy sdvz sdvxy
+// sdvyz sdvzx for ECEF) at 0-based field index `field`; nothing when n is none of them.
+void VelocityColumn(const std::string& n, int field, Layout* l) {
+  static const char* const kVelocity[3][2] = {{"vn(", "vx("}, {"ve(", "vy("}, {"vu(", "vz("}};
+  static const char* const kStd[3][2] = {{"sdvn", "sdvx"}, {"sdve", "sdvy"}, {"sdvu", "sdvz"}};
+  static const char* const kCross[3] = {"sdvxy", "sdvyz", "sdvzx"};
+  for (int k = 0; k < 3; ++k) {
+    for (const char* name : kVelocity[k]) {
+      if (StartsWith(n, name)) {
+        l->vel[k] = field;
+        return;
+      }
+    }
+    if (n == kCross[k]) {
+      l->sdvc[k] = field;
+      return;
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (const char* name : kStd[k]) {
+      if (n == name) {
+        l->sdv[k] = field;
+        return;
+      }
+    }
+  }
+}
 
 // The layout from the header line naming the columns; nullopt when the line is not one.
 std::optional<Layout> LayoutFromHeader(const std::string& line, const std::string& path) {
@@ -119,6 +153,8 @@ std::optional<Layout> LayoutFromHeader(const std::string& line, const std::strin
       l.sdc[1] = field;
     } else if (StartsWith(n, "sdzx(")) {
       l.sdc[2] = field;
+    } else {
+      VelocityColumn(n, field, &l);  // the other columns (ns, age, ratio, ...) are not read
     }
     field += width;
   }
@@ -142,8 +178,16 @@ std::optional<Layout> LayoutFromHeader(const std::string& line, const std::strin
                                  "header, got '{}'",
                                  line));
   }
+  const int velocity_columns = (l.vel[0] >= 0) + (l.vel[1] >= 0) + (l.vel[2] >= 0);
+  if (velocity_columns != 0 && velocity_columns != 3) {
+    throw InputError(path, 0,
+                     fmt::format("expected the RTKLIB velocity columns {} all three or none in "
+                                 "the header, got '{}'",
+                                 xyz ? "vx vy vz" : "vn ve vu", line));
+  }
   l.fields = 0;
-  for (int k : {l.q, l.sd[0], l.sd[1], l.sd[2], l.sdc[0], l.sdc[1], l.sdc[2]}) {
+  for (int k : {l.q, l.sd[0], l.sd[1], l.sd[2], l.sdc[0], l.sdc[1], l.sdc[2], l.vel[0], l.vel[1],
+                l.vel[2], l.sdv[0], l.sdv[1], l.sdv[2], l.sdvc[0], l.sdvc[1], l.sdvc[2]}) {
     l.fields = std::max(l.fields, k + 1);
   }
   l.fields = std::max(l.fields, l.pos + (l.position == PositionLayout::kLlhDms ? 7 : 3));
@@ -159,6 +203,81 @@ Layout DefaultLayout() {
   l.sd[2] = 9;
   l.fields = 10;
   return l;
+}
+
+// The fix's velocity from the data line's fields f (a layout with velocity columns), into
+// s->v_ned_mps and s->vel_std_ned_mps (s->llh already set): lat/lon/height layouts give
+// (vn, ve, -vu) with the std (sdvn, sdve, sdvu); ECEF ones R_ne v_e with the diagonal of
+// R_ne C_e R_en, C_e from sdvx sdvy sdvz and the signed square roots sdvxy sdvyz sdvzx. A std
+// component below kMinGnssVelocityStdMps (RTKLIB prints 0 where it has none) or without a
+// column takes options.velocity_std_ned_mps; without it that is an error. Returns false (no
+// velocity) for an epoch whose velocity and velocity std (columns present) are all zero:
+// RTKLIB found none.
+bool ReadVelocity(const Layout& l, const std::string_view* f, const RtklibReadOptions& options,
+                  const std::string& path, long line, ins::GnssSample* s) {
+  auto fail = [&](const std::string& what) { throw InputError(path, line, what); };
+  auto number = [&](int k, const char* name) {
+    double v = 0.0;
+    if (!internal::ParseField(f[k], &v)) {
+      fail(fmt::format("expected a finite number in field {} ({}), got '{}'", k + 1, name,
+                       std::string(f[k].substr(0, 40))));
+    }
+    return v;
+  };
+  const bool ecef = l.position == PositionLayout::kEcef;
+  static const char* const kVelocityNames[2][3] = {{"vn", "ve", "vu"}, {"vx", "vy", "vz"}};
+  static const char* const kStdNames[2][3] = {{"sdvn", "sdve", "sdvu"}, {"sdvx", "sdvy", "sdvz"}};
+  Vec3 v = Vec3::Zero();
+  Vec3 sd = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) v[k] = number(l.vel[k], kVelocityNames[ecef][k]);
+  if (l.HasVelocityStd()) {
+    for (int k = 0; k < 3; ++k) {
+      sd[k] = number(l.sdv[k], kStdNames[ecef][k]);
+      if (sd[k] < 0.0) {
+        fail(fmt::format("expected a velocity std >= 0 m/s in field {} ({}), got {}",
+                         l.sdv[k] + 1, kStdNames[ecef][k], sd[k]));
+      }
+    }
+  }
+  if (l.HasVelocityStd() && (v.array() == 0.0).all() && (sd.array() == 0.0).all()) return false;
+  if (ecef) {
+    math::Mat3 c_e = sd.cwiseAbs2().asDiagonal();
+    if (l.sdvc[0] >= 0 && l.sdvc[1] >= 0 && l.sdvc[2] >= 0) {
+      auto cov = [](double signed_sqrt) { return signed_sqrt * std::fabs(signed_sqrt); };
+      c_e(0, 1) = c_e(1, 0) = cov(number(l.sdvc[0], "sdvxy"));
+      c_e(1, 2) = c_e(2, 1) = cov(number(l.sdvc[1], "sdvyz"));
+      c_e(2, 0) = c_e(0, 2) = cov(number(l.sdvc[2], "sdvzx"));
+    }
+    const math::Mat3 R_en = earth::RotationEcefFromNed(s->llh.x(), s->llh.y());
+    v = R_en.transpose() * v;
+    sd = (R_en.transpose() * c_e * R_en).diagonal().cwiseMax(0.0).cwiseSqrt();
+  } else {
+    v.z() = -v.z();  // up -> down
+  }
+  static const char* const kNedNames[3] = {"north", "east", "down"};
+  for (int k = 0; k < 3; ++k) {
+    if (sd[k] >= kMinGnssVelocityStdMps) continue;
+    if (options.velocity_std_ned_mps) {
+      sd[k] = (*options.velocity_std_ned_mps)[k];
+    } else if (!l.HasVelocityStd()) {
+      fail(fmt::format("expected the velocity std columns ({} {} {}) in the header or "
+                       "input.gnss_velocity_std_mps, got neither",
+                       kStdNames[ecef][0], kStdNames[ecef][1], kStdNames[ecef][2]));
+    } else {
+      fail(fmt::format("expected a velocity std >= {} m/s (0.1 mm/s) {}, got {} (set "
+                       "input.gnss_velocity_std_mps to give such epochs a velocity std)",
+                       kMinGnssVelocityStdMps,
+                       ecef ? fmt::format("{} from fields {}-{} (sdvx sdvy sdvz) rotated into "
+                                          "NED",
+                                          kNedNames[k], l.sdv[0] + 1, l.sdv[2] + 1)
+                            : fmt::format("in field {} ({})", l.sdv[k] + 1, kStdNames[0][k]),
+                       sd[k]));
+    }
+  }
+  s->has_velocity = true;
+  s->v_ned_mps = v;
+  s->vel_std_ned_mps = sd;
+  return true;
 }
 
 const char* ScaleName(TimeScale s) {
@@ -367,8 +486,17 @@ RtklibData ReadRtklibPos(const std::string& path, const RtklibReadOptions& optio
       }
     }
     s.std_ned_m = sd;
+    if (l.HasVelocity() && !ReadVelocity(l, f, options, path, lines.line_number(), &s)) {
+      ++out.epochs_without_velocity;
+    }
     ++out.kept_by_quality[qi];
     out.fixes.push_back(s);
+  }
+  if (out.epochs_without_velocity > 0) {
+    out.warnings.push_back(fmt::format(
+        "{}: {} of the kept epochs have a zero velocity with a zero std (no velocity solution): "
+        "read as positions only",
+        path, out.epochs_without_velocity));
   }
   if (epochs == 0) {
     throw InputError(path, 0,

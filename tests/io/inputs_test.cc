@@ -120,6 +120,38 @@ TEST(InputConfigTest, NewKeysAreReadAndRoundTrip) {
   EXPECT_EQ(b.paths.imu, c.paths.imu);
 }
 
+TEST(InputConfigTest, GnssVelocityKeysAreReadAndRoundTrip) {
+  TempDir dir;
+  WriteText(dir.File("imu.csv"), "");
+  WriteText(dir.File("sol.pos"), "");
+  // Default: no configured velocity std, velocity used.
+  WriteText(dir.File("run.yaml"), Config(kWalkInput));
+  const ProcessingConfig d = LoadConfig(dir.File("run.yaml"));
+  EXPECT_FALSE(d.gnss_input.velocity_std_ned_mps.has_value());
+  EXPECT_TRUE(d.gnss_model.use_velocity);
+  // One number for all axes, and gnss.use_velocity.
+  WriteText(dir.File("run.yaml"), Config(kWalkInput + "  gnss_velocity_std_mps: 0.05\n",
+                                         "gnss:\n  use_velocity: false\n"));
+  const ProcessingConfig c = LoadConfig(dir.File("run.yaml"));
+  ASSERT_TRUE(c.gnss_input.velocity_std_ned_mps.has_value());
+  EXPECT_EQ(*c.gnss_input.velocity_std_ned_mps, Vec3(0.05, 0.05, 0.05));
+  EXPECT_FALSE(c.gnss_model.use_velocity);
+  SaveConfig(c, dir.File("saved.yaml"));
+  const ProcessingConfig b = LoadConfig(dir.File("saved.yaml"));
+  ASSERT_TRUE(b.gnss_input.velocity_std_ned_mps.has_value());
+  EXPECT_EQ(*b.gnss_input.velocity_std_ned_mps, Vec3(0.05, 0.05, 0.05));
+  EXPECT_FALSE(b.gnss_model.use_velocity);
+  // Three numbers.
+  WriteText(dir.File("run.yaml"),
+            Config(kWalkInput + "  gnss_velocity_std_mps: [0.05, 0.06, 0.1]\n"));
+  EXPECT_EQ(*LoadConfig(dir.File("run.yaml")).gnss_input.velocity_std_ned_mps,
+            Vec3(0.05, 0.06, 0.1));
+  // Absent stays absent through SaveConfig.
+  SaveConfig(d, dir.File("saved_default.yaml"));
+  EXPECT_FALSE(LoadConfig(dir.File("saved_default.yaml")).gnss_input.velocity_std_ned_mps);
+  EXPECT_TRUE(LoadConfig(dir.File("saved_default.yaml")).gnss_model.use_velocity);
+}
+
 TEST(InputConfigTest, BadKeys) {
   TempDir dir;
   WriteText(dir.File("imu.csv"), "");
@@ -144,6 +176,11 @@ TEST(InputConfigTest, BadKeys) {
   in = kWalkInput;
   in.replace(in.find("gnss_format: rtklib_pos"), 23, "gnss_format: i2nav");
   expect(in, {"'gnss_quality' with gnss_format rtklib_pos only"});
+  expect("  imu_path: imu.csv\n  imu_rate_hz: 100\n  gnss_path: sol.pos\n"
+         "  gnss_velocity_std_mps: 0.05\n",
+         {"'gnss_velocity_std_mps' with gnss_format rtklib_pos only"});
+  expect(kWalkInput + "  gnss_velocity_std_mps: 0\n", {"input.gnss_velocity_std_mps"});
+  expect(kWalkInput + "  gnss_velocity_std_mps: [0.1, 0.1]\n", {"input.gnss_velocity_std_mps"});
   expect("  format: gnss_ins_sim\n  folder: .\n  imu_rate_hz: 100\n  imu_path: imu.csv\n",
          {"no 'imu_path' with input.format gnss_ins_sim"});
   expect("  format: gnss_ins_sim\n  folder: nowhere\n  imu_rate_hz: 100\n",

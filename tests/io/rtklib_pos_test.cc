@@ -183,6 +183,133 @@ TEST(RtklibPosTest, EcefLayoutRotatesTheCovarianceIntoNed) {
   }
 }
 
+// A lat/lon/height line with the given velocity columns (vn ve vu sdvn sdve sdvu).
+std::string LineDegVelocity(const Fix& f, const Vec3& v_neu, const Vec3& sdv) {
+  return fmt::format(
+      "{} {:.11f} {:.11f} {:.4f} {} 12 {:.4f} {:.4f} {:.4f} 0.0 0.0 0.0 0.00 0.0 "
+      "{:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} 0 0 0\n",
+      Date(f), f.lat_deg, f.lon_deg, f.h_m, f.q, f.sd.x(), f.sd.y(), f.sd.z(), v_neu.x(),
+      v_neu.y(), v_neu.z(), sdv.x(), sdv.y(), sdv.z());
+}
+
+TEST(RtklibPosTest, VelocityColumnsGiveTheNedVelocityAndItsStd) {
+  TempDir dir;
+  const std::string path = dir.File("vel.pos");
+  Fix f;
+  f.lat_deg = 40.0;
+  std::string text = kHeaderDeg;
+  text += LineDegVelocity(f, Vec3(1.25, -0.5, 0.125), Vec3(0.05, 0.06, 0.07));
+  f.second = 1.0;
+  text += LineDegVelocity(f, Vec3(-3.0, 2.0, -0.25), Vec3(0.01, 0.02, 0.03));
+  WriteText(path, text);
+  const RtklibData d = ReadRtklibPos(path);
+  ASSERT_EQ(d.fixes.size(), 2u);
+  EXPECT_TRUE(d.warnings.empty());
+  EXPECT_EQ(d.epochs_without_velocity, 0);
+  EXPECT_TRUE(d.fixes[0].has_velocity);
+  EXPECT_EQ(d.fixes[0].v_ned_mps, Vec3(1.25, -0.5, -0.125));  // up -> down
+  EXPECT_EQ(d.fixes[0].vel_std_ned_mps, Vec3(0.05, 0.06, 0.07));
+  EXPECT_EQ(d.fixes[1].v_ned_mps, Vec3(-3.0, 2.0, 0.25));
+  EXPECT_EQ(d.fixes[1].vel_std_ned_mps, Vec3(0.01, 0.02, 0.03));
+  // Without the velocity columns in the header: positions only.
+  const std::string pos_only = dir.File("pos.pos");
+  WriteText(pos_only,
+            "%  GPST  latitude(deg) longitude(deg) height(m) Q ns sdn(m) sde(m) sdu(m) sdne(m) "
+            "sdeu(m) sdun(m) age(s) ratio\n"
+            "2025/08/28 17:30:00.000 40.0 -105.0 10.0 1 12 0.01 0.01 0.02 0 0 0 0 0\n");
+  EXPECT_FALSE(ReadRtklibPos(pos_only).fixes.front().has_velocity);
+}
+
+TEST(RtklibPosTest, ZeroVelocityStdTakesTheConfiguredStdOrIsAnError) {
+  TempDir dir;
+  const std::string path = dir.File("vel.pos");
+  Fix f;
+  f.lat_deg = 40.0;
+  std::string text = kHeaderDeg + LineDegVelocity(f, Vec3(1, 2, 3), Vec3(0.05, 0.05, 0.05));
+  f.second = 1.0;
+  text += LineDegVelocity(f, Vec3(1, 2, 3), Vec3(0.05, 0.0, 0.05));
+  WriteText(path, text);
+  ExpectError([&] { ReadRtklibPos(path); },
+              {path + ":3:", "velocity std >= 0.0001 m/s", "field 20 (sdve)", "got 0",
+               "input.gnss_velocity_std_mps"});
+  RtklibReadOptions o;
+  o.velocity_std_ned_mps = Vec3(0.1, 0.2, 0.3);
+  const RtklibData d = ReadRtklibPos(path, o);
+  ASSERT_EQ(d.fixes.size(), 2u);
+  EXPECT_EQ(d.fixes[0].vel_std_ned_mps, Vec3(0.05, 0.05, 0.05));  // the file's, kept
+  EXPECT_EQ(d.fixes[1].vel_std_ned_mps, Vec3(0.05, 0.2, 0.05));   // only the zero one replaced
+  // A negative std is an error whatever the configuration.
+  f.second = 2.0;
+  WriteText(path, text + LineDegVelocity(f, Vec3(1, 2, 3), Vec3(0.05, 0.05, -0.05)));
+  ExpectError([&] { ReadRtklibPos(path, o); },
+              {path + ":4:", "velocity std >= 0 m/s in field 21 (sdvu), got -0.05"});
+  // All zero (RTKLIB found no velocity): a fix without velocity, counted and warned about.
+  WriteText(path, text + LineDegVelocity(f, Vec3::Zero(), Vec3::Zero()));
+  const RtklibData z = ReadRtklibPos(path, o);
+  ASSERT_EQ(z.fixes.size(), 3u);
+  EXPECT_FALSE(z.fixes[2].has_velocity);
+  EXPECT_EQ(z.epochs_without_velocity, 1);
+  ASSERT_EQ(z.warnings.size(), 1u);
+  EXPECT_THAT(z.warnings[0], ::testing::HasSubstr("1 of the kept epochs have a zero velocity"));
+  // Velocity columns without their std: the configured std, else an error.
+  const std::string no_std = dir.File("nostd.pos");
+  WriteText(no_std,
+            "%  GPST  latitude(deg) longitude(deg) height(m) Q ns sdn(m) sde(m) sdu(m) sdne(m) "
+            "sdeu(m) sdun(m) age(s) ratio vn(m/s) ve(m/s) vu(m/s)\n"
+            "2025/08/28 17:30:00.000 40.0 -105.0 10.0 1 12 0.01 0.01 0.02 0 0 0 0 0 1 2 3\n");
+  ExpectError([&] { ReadRtklibPos(no_std); },
+              {no_std + ":2:", "velocity std columns (sdvn sdve sdvu)", "gnss_velocity_std_mps"});
+  const RtklibData c = ReadRtklibPos(no_std, o);
+  EXPECT_EQ(c.fixes[0].v_ned_mps, Vec3(1, 2, -3));
+  EXPECT_EQ(c.fixes[0].vel_std_ned_mps, Vec3(0.1, 0.2, 0.3));
+  // Two of the three velocity columns: the header is refused.
+  WriteText(no_std,
+            "%  GPST  latitude(deg) longitude(deg) height(m) Q ns sdn(m) sde(m) sdu(m) sdne(m) "
+            "sdeu(m) sdun(m) age(s) ratio vn(m/s) ve(m/s)\n"
+            "2025/08/28 17:30:00.000 40.0 -105.0 10.0 1 12 0.01 0.01 0.02 0 0 0 0 0 1 2\n");
+  ExpectError([&] { ReadRtklibPos(no_std, o); }, {no_std, "vn ve vu all three or none"});
+}
+
+TEST(RtklibPosTest, EcefVelocityIsRotatedIntoNed) {
+  TempDir dir;
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::string text =
+      "%  GPST                  x-ecef(m)      y-ecef(m)      z-ecef(m)   Q  ns   sdx(m)   "
+      "sdy(m)   sdz(m)  sdxy(m)  sdyz(m)  sdzx(m) age(s)  ratio    vx(m/s)    vy(m/s)    "
+      "vz(m/s)      sdvx     sdvy     sdvz    sdvxy    sdvyz    sdvzx\n";
+  std::vector<Vec3> v_ned, sdv_ned;
+  for (int i = 0; i < 30; ++i) {
+    const Vec3 p(1.5 * u(rng), 3.1 * u(rng), 500.0 * u(rng));
+    const Vec3 v(20.0 * u(rng), 20.0 * u(rng), 2.0 * u(rng));
+    const Vec3 s(0.01 + std::abs(u(rng)), 0.01 + std::abs(u(rng)), 0.02 + std::abs(u(rng)));
+    v_ned.push_back(v);
+    sdv_ned.push_back(s);
+    const Mat3 R_en = earth::RotationEcefFromNed(p.x(), p.y());
+    const Mat3 c_e = R_en * Vec3(s.cwiseProduct(s)).asDiagonal() * R_en.transpose();
+    auto ssqrt = [](double c) { return std::copysign(std::sqrt(std::abs(c)), c); };
+    const Vec3 r = earth::EcefFromGeodetic(p);
+    const Vec3 v_e = R_en * v;
+    Fix f;
+    f.second = 0.25 * i;
+    text += fmt::format(
+        "{} {:.5f} {:.5f} {:.5f} 1 10 0.01 0.01 0.01 0 0 0 0.0 0.0 {:.9f} {:.9f} {:.9f} "
+        "{:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n",
+        Date(f), r.x(), r.y(), r.z(), v_e.x(), v_e.y(), v_e.z(), std::sqrt(c_e(0, 0)),
+        std::sqrt(c_e(1, 1)), std::sqrt(c_e(2, 2)), ssqrt(c_e(0, 1)), ssqrt(c_e(1, 2)),
+        ssqrt(c_e(2, 0)));
+  }
+  const std::string path = dir.File("xyz.pos");
+  WriteText(path, text);
+  const RtklibData d = ReadRtklibPos(path);
+  ASSERT_EQ(d.fixes.size(), v_ned.size());
+  for (size_t i = 0; i < v_ned.size(); ++i) {
+    ASSERT_TRUE(d.fixes[i].has_velocity);
+    ASSERT_LT((d.fixes[i].v_ned_mps - v_ned[i]).norm(), 1e-6);
+    ASSERT_LT((d.fixes[i].vel_std_ned_mps - sdv_ned[i]).norm(), 1e-6);
+  }
+}
+
 TEST(RtklibPosTest, QualitySelectionAndStdFloors) {
   TempDir dir;
   std::string text = kHeaderDeg;
@@ -256,7 +383,7 @@ TEST(RtklibPosTest, BadInput) {
   WriteText(path, kHeaderDeg + LineDeg(f) + LineDeg(f));
   ExpectError([&] { ReadRtklibPos(path); }, {path + ":3:", "duplicated epoch"});
   WriteText(path, std::string(kHeaderDeg) + "2025/08/28 17:30:00.000 40.0 -105.0 10.0 1 12\n");
-  ExpectError([&] { ReadRtklibPos(path); }, {path + ":2:", "at least 10 fields", "got 7"});
+  ExpectError([&] { ReadRtklibPos(path); }, {path + ":2:", "at least 21 fields", "got 7"});
   // Integer fields far beyond int (Q = 2.3556e9 overflowed the int it was cast to: found by
   // fuzz/rtklib_pos_fuzz) are refused with their field.
   for (const char* q : {"2.3556e9", "-1e300", "1e10"}) {

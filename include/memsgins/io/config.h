@@ -78,6 +78,9 @@ struct GnssInputSettings {
   std::vector<int> quality;           // RTKLIB Q values kept; empty = all
   std::array<double, 7> min_std_m{};  // RTKLIB: lower bound of the std per Q (index 1..6)
   double leap_seconds = 18.0;         // RTKLIB UTC/JST time columns: GPS - UTC
+  // RTKLIB velocity std [m/s] NED for the epochs whose file std is 0 or absent
+  // (input.gnss_velocity_std_mps); nullopt = the file's std is needed.
+  std::optional<Vec3> velocity_std_ned_mps;
   // Factors on the std of every fix per axis N, E, D (gnss.std_scale_ned), and on top of it per
   // RTKLIB quality class (gnss.std_scale_by_quality; index = Q, 0 = unknown quality), applied
   // after the floors of min_std_m: what `memsgins tune` estimates.

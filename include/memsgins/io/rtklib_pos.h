@@ -16,11 +16,21 @@
 // std; with ECEF, the covariance built from sdx sdy sdz and the signed square roots sdxy sdyz
 // sdzx is rotated into NED at the fix (C_n = R_ne C_e R_en) and its diagonal's square roots
 // kept. Heights are ellipsoidal unless the header says "geodetic" (a warning then).
-// Velocities (vn ve vu), when present, are not kept: ins::GnssSample carries positions only.
+// Velocities (RTKLIB's out-outvel option): when the header names the columns vn(m/s) ve(m/s)
+// vu(m/s) [sdvn sdve sdvu sdvne sdveu sdvun] (lat/lon/height) or vx(m/s) vy(m/s) vz(m/s) [sdvx
+// sdvy sdvz sdvxy sdvyz sdvzx] (ECEF), each fix gets has_velocity, v_ned_mps = (vn, ve, -vu)
+// or R_ne v_e, and vel_std_ned_mps = (sdvn, sdve, sdvu) or the square roots of the diagonal of
+// R_ne C_e R_en (the cross terms sdvne sdveu sdvun of lat/lon/height files are not used). A
+// velocity std component below kMinGnssVelocityStdMps (RTKLIB prints 0.0000 where it has none)
+// or without its column takes RtklibReadOptions::velocity_std_ned_mps; without it that is an
+// error naming the line. An epoch whose velocity and velocity std (its columns present) are all
+// zero (RTKLIB found no velocity) is read without a velocity, counted in
+// epochs_without_velocity and warned about. Files without a header are read as positions only.
 #pragma once
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +50,9 @@ struct RtklibReadOptions {
   // float solutions is often as small as that of fixed ones. 0 = use the reported std (which
   // must then be > 0).
   std::array<double, 7> min_std_m{};
+  // The velocity std [m/s] NED of the epochs whose file std is 0 or absent (per component);
+  // nullopt = the file's std must be >= kMinGnssVelocityStdMps.
+  std::optional<ins::Vec3> velocity_std_ned_mps;
 };
 
 struct RtklibData {
@@ -47,6 +60,7 @@ struct RtklibData {
   int gps_week = -1;      // the week t = 0 belongs to, when the time column tells it
   std::array<long, 7> read_by_quality{};  // epochs in the window per Q (0: other values)
   std::array<long, 7> kept_by_quality{};
+  long epochs_without_velocity = 0;  // kept epochs of a velocity file with no velocity solution
   std::vector<std::string> warnings;
 };
 
