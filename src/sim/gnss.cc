@@ -18,6 +18,7 @@ bool FiniteVec(const Vec3& v) { return v.allFinite(); }
 constexpr std::uint64_t kWhiteStream = 101;
 constexpr std::uint64_t kGaussMarkovStream = 102;
 constexpr std::uint64_t kOutlierStream = 103;
+constexpr std::uint64_t kVelocityStream = 104;
 
 }  // namespace
 
@@ -41,6 +42,11 @@ void ValidateGnssOptions(const GnssSimOptions& o) {
   }
   if (!(o.outlier_magnitude_m >= 0.0) || !std::isfinite(o.outlier_magnitude_m)) {
     throw Error("gnss outliers magnitude_m must be finite and >= 0");
+  }
+  const Vec3& sv = o.velocity_white_std_ned_mps;
+  if (!FiniteVec(sv) || !((sv.array() == 0.0).all() || (sv.array() > 0.0).all())) {
+    throw Error("gnss velocity_std_mps must be finite and either 0 (no velocity) or > 0 on "
+                "every axis (a zero std makes estimators fail)");
   }
 }
 
@@ -82,6 +88,12 @@ std::vector<TimeSpan> OutageWindows(const std::vector<TimeSpan>& explicit_window
   return merged;
 }
 
+Vec3 AntennaVelocityNed(const TrueState& s, const Vec3& lever_arm_b_m) {
+  const Vec3 omega_ie_n = earth::EarthRateNed(s.llh.x());
+  const Vec3 omega_eb_b = s.omega_ib_b - s.R_nb.transpose() * omega_ie_n;
+  return s.v_n + s.R_nb * omega_eb_b.cross(lever_arm_b_m);
+}
+
 bool InOutage(const std::vector<TimeSpan>& windows, double t) {
   // The last window starting before t.
   auto it = std::upper_bound(windows.begin(), windows.end(), t,
@@ -101,6 +113,8 @@ SimulatedGnss SimulateGnss(const ReferenceTrajectory& traj, const GnssSimOptions
   imu::GaussianRng white_rng(imu::MixSeed(seed, kWhiteStream));
   imu::GaussianRng gm_rng(imu::MixSeed(seed, kGaussMarkovStream));
   imu::GaussianRng outlier_rng(imu::MixSeed(seed, kOutlierStream));
+  imu::GaussianRng velocity_rng(imu::MixSeed(seed, kVelocityStream));
+  const bool has_velocity = o.HasVelocity();
 
   const double dt = 1.0 / o.rate_hz;
   const double tol = 1e-9;
@@ -145,6 +159,11 @@ SimulatedGnss SimulateGnss(const ReferenceTrajectory& traj, const GnssSimOptions
         is_outlier = true;
       }
     }
+    Vec3 velocity_error = Vec3::Zero();
+    if (has_velocity) {
+      const Vec3 z(velocity_rng.Normal(), velocity_rng.Normal(), velocity_rng.Normal());
+      velocity_error = z.cwiseProduct(o.velocity_white_std_ned_mps);
+    }
     if (InOutage(outages, t)) {
       ++out.dropped_in_outages;
       continue;
@@ -157,6 +176,14 @@ SimulatedGnss SimulateGnss(const ReferenceTrajectory& traj, const GnssSimOptions
     fix.t_s = sow;
     fix.llh = earth::GeodeticAddNed(antenna, error);
     fix.std_ned_m = o.white_std_ned_m;
+    if (has_velocity) {
+      const Vec3 v_antenna = AntennaVelocityNed(traj.At(tc), o.lever_arm_b_m);
+      fix.has_velocity = true;
+      fix.v_ned_mps = v_antenna + velocity_error;
+      fix.vel_std_ned_mps = o.velocity_white_std_ned_mps;
+      out.true_antenna_v_ned_mps.push_back(v_antenna);
+      out.velocity_error_ned_mps.push_back(velocity_error);
+    }
     out.fixes.push_back(fix);
     out.true_antenna_llh.push_back(antenna);
     out.error_ned_m.push_back(error);

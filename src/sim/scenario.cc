@@ -633,6 +633,14 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   sc.gnss.white_std_ned_m =
       g.Vector("std_ned_m", true, 1e-6, 1e4).value_or(sc.gnss.white_std_ned_m);
   sc.gnss.lever_arm_b_m = g.Vector("lever_arm_m", false, -100.0, 100.0).value_or(Vec3::Zero());
+  // NED velocity white noise [m/s]; 0 = fixes without velocity (7-column gnss.txt).
+  sc.gnss.velocity_white_std_ned_mps =
+      g.Vector("velocity_std_mps", true, 0.0, 100.0).value_or(Vec3::Zero());
+  if (sc.gnss.HasVelocity() && !(sc.gnss.velocity_white_std_ned_mps.minCoeff() > 0.0)) {
+    g.Fail(g.Raw("velocity_std_mps"),
+           g.Dotted("velocity_std_mps") +
+               ": expected 0 (no velocity) or values > 0 on every axis");
+  }
   {
     Map gm = g.Child("gauss_markov");
     sc.gnss.gauss_markov_std_ned_m = gm.Vector("std_ned_m", true, 0.0, 1e4).value_or(Vec3::Zero());

@@ -213,5 +213,103 @@ TEST(SimulateGnss, ReproducibleFromSeedAndValidated) {
   EXPECT_THROW(SimulateGnss(traj, bad, {}, 0.0, 1), Error);
 }
 
+// Velocity: the error of the written velocity against the true antenna velocity has the
+// configured std per axis (over 40000 fixes within 2.5 %, about 7 standard errors) and a mean
+// within 5 standard errors of zero; standing still, the antenna's true velocity is zero
+// whatever the lever arm (omega_eb^b = 0).
+TEST(SimulateGnss, VelocityNoiseHasConfiguredStd) {
+  const ReferenceTrajectory traj = StaticTrajectory(2000.0);
+  GnssSimOptions o;
+  o.rate_hz = 20.0;
+  o.lever_arm_b_m = Vec3(2.0, -1.0, -1.5);
+  o.velocity_white_std_ned_mps = Vec3(0.02, 0.05, 0.1);
+  const SimulatedGnss g = SimulateGnss(traj, o, {}, 1000.0, 77);
+  ASSERT_EQ(g.fixes.size(), 40000u);
+  ASSERT_EQ(g.true_antenna_v_ned_mps.size(), g.fixes.size());
+  ASSERT_EQ(g.velocity_error_ned_mps.size(), g.fixes.size());
+  Vec3 sum = Vec3::Zero(), sum2 = Vec3::Zero();
+  for (size_t i = 0; i < g.fixes.size(); ++i) {
+    const ins::GnssSample& f = g.fixes[i];
+    ASSERT_TRUE(f.has_velocity);
+    ASSERT_EQ(f.vel_std_ned_mps, o.velocity_white_std_ned_mps);
+    ASSERT_LT(g.true_antenna_v_ned_mps[i].norm(), 1e-9);
+    const Vec3 e = f.v_ned_mps - g.true_antenna_v_ned_mps[i];
+    ASSERT_LT((e - g.velocity_error_ned_mps[i]).norm(), 1e-12);
+    sum += e;
+    sum2 += e.cwiseProduct(e);
+  }
+  const double n = static_cast<double>(g.fixes.size());
+  for (int a = 0; a < 3; ++a) {
+    const double mean = sum[a] / n;
+    const double sd = std::sqrt(sum2[a] / n - mean * mean);
+    EXPECT_NEAR(sd / o.velocity_white_std_ned_mps[a], 1.0, 0.025) << a;
+    EXPECT_LT(std::abs(mean), 5.0 * o.velocity_white_std_ned_mps[a] / std::sqrt(n)) << a;
+  }
+}
+
+// The true antenna velocity with a large lever arm on a rolled, pitched, turning trajectory
+// against the central difference of the true antenna positions (h = 1 ms: the difference's
+// error, h^2/6 times the jerk, is below 1e-5 m/s): the lever-arm term R_nb (omega_eb^b x l)
+// reaches metres per second here and is matched to 1 mm/s.
+TEST(SimulateGnss, VelocityCarriesTheLeverArmTerm) {
+  const ReferenceTrajectory traj = ManoeuvringTrajectory();
+  GnssSimOptions o;
+  o.rate_hz = 5.0;
+  o.lever_arm_b_m = Vec3(3.0, -2.0, -1.5);
+  o.velocity_white_std_ned_mps = Vec3::Constant(1e-9);
+  const double t0 = 500.0;
+  const SimulatedGnss g = SimulateGnss(traj, o, {}, t0, 3);
+  ASSERT_GT(g.fixes.size(), 50u);
+  auto antenna = [&](double t) {
+    const ins::NavState s = traj.NavAt(t);
+    return earth::GeodeticAddNed(s.llh, s.q_nb * o.lever_arm_b_m);
+  };
+  const double h = 1e-3;
+  double max_lever_term = 0.0;
+  size_t checked = 0;
+  for (size_t i = 0; i < g.fixes.size(); ++i) {
+    const double t = g.fixes[i].t_s - t0;
+    if (t - h < 0.0 || t + h > traj.duration_s()) continue;
+    const Vec3 v_fd = earth::NedOffset(antenna(t - h), antenna(t + h)) / (2.0 * h);
+    const Vec3 v_true = g.true_antenna_v_ned_mps[i];
+    ASSERT_LT((v_true - v_fd).norm(), 1e-3) << t;
+    ASSERT_LT((g.fixes[i].v_ned_mps - v_true).norm(), 1e-7);
+    max_lever_term = std::max(max_lever_term, (v_true - traj.NavAt(t).v_n).norm());
+    ++checked;
+  }
+  EXPECT_GT(checked, 50u);
+  EXPECT_GT(max_lever_term, 1.0);  // the lever-arm term matters in this test
+}
+
+// Velocity noise comes from a stream of its own: the positions are the same with and
+// without it, bit for bit; without it the fixes carry no velocity.
+TEST(SimulateGnss, VelocityLeavesThePositionsUnchanged) {
+  const ReferenceTrajectory traj = ManoeuvringTrajectory();
+  GnssSimOptions o;
+  o.rate_hz = 2.0;
+  o.lever_arm_b_m = Vec3(0.5, 0.2, -1.2);
+  o.gauss_markov_std_ned_m = Vec3::Constant(0.5);
+  o.outlier_probability = 0.1;
+  o.outlier_magnitude_m = 5.0;
+  const SimulatedGnss a = SimulateGnss(traj, o, {{10.0, 20.0}}, 0.0, 42);
+  o.velocity_white_std_ned_mps = Vec3(0.05, 0.05, 0.1);
+  const SimulatedGnss b = SimulateGnss(traj, o, {{10.0, 20.0}}, 0.0, 42);
+  ASSERT_EQ(a.fixes.size(), b.fixes.size());
+  EXPECT_TRUE(a.true_antenna_v_ned_mps.empty());
+  for (size_t i = 0; i < a.fixes.size(); ++i) {
+    EXPECT_FALSE(a.fixes[i].has_velocity);
+    EXPECT_TRUE(b.fixes[i].has_velocity);
+    EXPECT_EQ(a.fixes[i].t_s, b.fixes[i].t_s);
+    EXPECT_EQ(a.fixes[i].llh, b.fixes[i].llh);
+    EXPECT_EQ(a.fixes[i].std_ned_m, b.fixes[i].std_ned_m);
+  }
+  // 0 or > 0 on every axis.
+  GnssSimOptions bad = o;
+  bad.velocity_white_std_ned_mps = Vec3(0.05, 0.0, 0.05);
+  EXPECT_THROW(SimulateGnss(traj, bad, {}, 0.0, 1), Error);
+  bad.velocity_white_std_ned_mps = Vec3(0.05, -0.05, 0.05);
+  EXPECT_THROW(SimulateGnss(traj, bad, {}, 0.0, 1), Error);
+}
+
 }  // namespace
 }  // namespace memsgins::sim

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -162,6 +163,15 @@ TEST(Scenario, ShippedScenariosLoad) {
   const Scenario c = LoadScenario(ScenarioDir() + "/consumer.yaml");
   EXPECT_EQ(c.motion.channels[kYaw].moves().size(), d.motion.channels[kYaw].moves().size());
   EXPECT_DOUBLE_EQ(c.motion.duration_s, d.motion.duration_s);
+  EXPECT_FALSE(d.gnss.HasVelocity());
+  // default_gnss_velocity.yaml: the default drive with 0.05 m/s GNSS velocity.
+  const Scenario dv = LoadScenario(ScenarioDir() + "/default_gnss_velocity.yaml");
+  EXPECT_EQ(dv.gnss.velocity_white_std_ned_mps, Vec3::Constant(0.05));
+  EXPECT_EQ(dv.seed, d.seed);
+  EXPECT_EQ(dv.gnss.white_std_ned_m, d.gnss.white_std_ned_m);
+  EXPECT_EQ(dv.gnss.lever_arm_b_m, d.gnss.lever_arm_b_m);
+  EXPECT_DOUBLE_EQ(dv.motion.duration_s, d.motion.duration_s);
+  EXPECT_EQ(dv.imu_model.name, d.imu_model.name);
 
   // The aircraft flies about 300 km.
   const Scenario f = LoadScenario(ScenarioDir() + "/flight_300km.yaml");
@@ -323,6 +333,53 @@ imu: {rate_hz: 100, preset: PRESET}
   // Scale factors recorded as the model's.
   EXPECT_EQ(d.true_errors.front().gyro_scale, m.gyro.scale_factor);
   EXPECT_EQ(d.true_errors.back().accel_scale, m.accel.scale_factor);
+}
+
+// gnss.velocity_std_mps: the fixes carry a velocity and gnss.txt has 13 columns; the other
+// files are byte-identical to those of the scenario without it, and so are the positions.
+TEST(SimulateToFolder, GnssVelocityAddsColumnsAndChangesNothingElse) {
+  std::string with_velocity = kShortScenario;
+  const std::string lever = "  lever_arm_m: [0.5, 0.2, -1.2]\n";
+  with_velocity.replace(with_velocity.find(lever), lever.size(),
+                        lever + "  velocity_std_mps: [0.05, 0.05, 0.1]\n");
+  const Scenario sc = ParseScenario(with_velocity, "/tmp/short_velocity.yaml");
+  EXPECT_EQ(sc.gnss.velocity_white_std_ned_mps, Vec3(0.05, 0.05, 0.1));
+  const fs::path plain_dir = TempDir("plain");
+  const fs::path velocity_dir = TempDir("velocity");
+  SimulateToFolder(ParseScenario(kShortScenario, "/tmp/short.yaml"), plain_dir.string());
+  SimulateToFolder(sc, velocity_dir.string());
+  for (const char* f : {"imu.txt", "imu_ideal.txt", "truth.nav", "truth_imu_errors.txt"}) {
+    EXPECT_EQ(ReadText(plain_dir / f), ReadText(velocity_dir / f)) << f;
+  }
+  const std::string plain_text = ReadText(plain_dir / "gnss.txt");
+  const std::string velocity_text = ReadText(velocity_dir / "gnss.txt");
+  const std::string first = velocity_text.substr(0, velocity_text.find('\n'));
+  EXPECT_EQ(std::count(first.begin(), first.end(), ' '), 12) << first;
+  const std::string plain_first = plain_text.substr(0, plain_text.find('\n'));
+  EXPECT_EQ(std::count(plain_first.begin(), plain_first.end(), ' '), 6) << plain_first;
+  const ins::GnssSeries plain = io::ReadGnssFile((plain_dir / "gnss.txt").string());
+  const ins::GnssSeries velocity = io::ReadGnssFile((velocity_dir / "gnss.txt").string());
+  ASSERT_EQ(plain.size(), velocity.size());
+  const SimulationData d = Simulate(sc);
+  ASSERT_EQ(d.gnss.true_antenna_v_ned_mps.size(), velocity.size());
+  for (size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_FALSE(plain[i].has_velocity);
+    ASSERT_TRUE(velocity[i].has_velocity);
+    EXPECT_EQ(plain[i].t_s, velocity[i].t_s);
+    EXPECT_EQ(plain[i].llh, velocity[i].llh);
+    EXPECT_EQ(velocity[i].vel_std_ned_mps, Vec3(0.05, 0.05, 0.1));
+    EXPECT_LT((velocity[i].v_ned_mps - d.gnss.true_antenna_v_ned_mps[i]).norm(), 1.0);
+  }
+  // A zero axis among non-zero ones is refused with its line.
+  std::string bad = kShortScenario;
+  bad.replace(bad.find(lever), lever.size(), lever + "  velocity_std_mps: [0.05, 0, 0.05]\n");
+  try {
+    ParseScenario(bad, "s.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("s.yaml:29"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("gnss.velocity_std_mps"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Simulate, CorruptedOutputMatchesPresetStatistics) {

@@ -14,6 +14,13 @@
 // Fixes inside an outage window (open interval (start, end), seconds from the trajectory
 // start) are dropped, after the noise is drawn, so the outages do not change the noise of
 // the other fixes. The std written with each fix is the configured white std.
+//
+// Velocity (velocity_white_std_ned_mps > 0): each fix also carries the true antenna velocity
+// relative to the Earth, NED,
+//   v_antenna = v_n + R_nb (omega_eb^b x lever_b),  omega_eb^b = omega_ib^b - R_bn omega_ie^n,
+// from the trajectory's truth at the fix, plus white noise N(0, diag(std^2)) per epoch, and
+// that std; the velocity rate is the fix rate. Its noise comes from a stream of its own, so
+// the position noise is the same with and without velocity. 0 (the default) = no velocity.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +41,8 @@ struct GnssSimOptions {
   double gauss_markov_corr_time_s = 300.0;
   double outlier_probability = 0.0;  // per epoch, in [0, 1]
   double outlier_magnitude_m = 0.0;
+  Vec3 velocity_white_std_ned_mps = Vec3::Zero();  // 0 = no velocity; else every axis > 0
+  bool HasVelocity() const { return velocity_white_std_ned_mps.maxCoeff() > 0.0; }
 };
 
 // Periodic outages: windows (start + i period, start + i period + length) for i >= 0 while
@@ -51,6 +60,10 @@ std::vector<TimeSpan> OutageWindows(const std::vector<TimeSpan>& explicit_window
                                     const PeriodicOutages* periodic,
                                     const std::vector<TimeSpan>& motion_blocked, double duration_s);
 
+// The antenna's velocity relative to the Earth, NED at the IMU point [m/s]:
+// v_n + R_nb (omega_eb^b x lever_b), omega_eb^b = omega_ib^b - R_bn omega_ie^n.
+Vec3 AntennaVelocityNed(const TrueState& state, const Vec3& lever_arm_b_m);
+
 // True when t is inside one of the sorted windows (open intervals).
 bool InOutage(const std::vector<TimeSpan>& windows, double t_s);
 
@@ -60,6 +73,10 @@ struct SimulatedGnss {
   std::vector<Vec3> true_antenna_llh;
   std::vector<Vec3> error_ned_m;
   std::vector<bool> is_outlier;
+  // Per written fix when the options have a velocity: the true antenna velocity and the NED
+  // velocity error added [m/s]; empty otherwise.
+  std::vector<Vec3> true_antenna_v_ned_mps;
+  std::vector<Vec3> velocity_error_ned_mps;
   size_t dropped_in_outages = 0;
 };
 
