@@ -45,10 +45,10 @@ void CheckStd(const internal::LineReader& lines, double std, int k, std::string_
                                  kind.quantity, kind.unit, k + 1, name, std));
   }
   if (std < kind.min) {
-    throw InputError(lines.path(), lines.line_number(),
-                     fmt::format("expected a {} std >= {} {} ({}) in column {} ({}), got {}: {}",
-                                 kind.quantity, kind.min, kind.unit, kind.min_text, k + 1, name,
-                                 std, kind.why));
+    throw InputError(
+        lines.path(), lines.line_number(),
+        fmt::format("expected a {} std >= {} {} ({}) in column {} ({}), got {}: {}", kind.quantity,
+                    kind.min, kind.unit, kind.min_text, k + 1, name, std, kind.why));
   }
 }
 
@@ -137,13 +137,13 @@ ins::GnssSeries ReadGnssFile(const std::string& path, const GnssReadOptions& opt
 }
 
 void WriteGnssFile(const std::string& path, const ins::GnssSeries& fixes) {
-  const size_t with_velocity = static_cast<size_t>(
-      std::count_if(fixes.begin(), fixes.end(),
-                    [](const ins::GnssSample& s) { return s.has_velocity; }));
+  const size_t with_velocity = static_cast<size_t>(std::count_if(
+      fixes.begin(), fixes.end(), [](const ins::GnssSample& s) { return s.has_velocity; }));
   if (with_velocity != 0 && with_velocity != fixes.size()) {
-    throw Error(fmt::format("{}: {} of {} GNSS fixes carry a velocity: one file holds fixes "
-                            "all with or all without a velocity",
-                            path, with_velocity, fixes.size()));
+    throw Error(
+        fmt::format("{}: {} of {} GNSS fixes carry a velocity: one file holds fixes "
+                    "all with or all without a velocity",
+                    path, with_velocity, fixes.size()));
   }
   AtomicFileWriter writer(path);
   auto out = std::back_inserter(writer.buffer());
@@ -151,13 +151,13 @@ void WriteGnssFile(const std::string& path, const ins::GnssSeries& fixes) {
     const double lat_deg = s.llh.x() * math::kRadToDeg;
     const double lon_deg = s.llh.y() * math::kRadToDeg;
     if (with_velocity == 0) {
-      fmt::format_to(out, FMT_COMPILE("{} {} {} {} {} {} {}\n"), s.t_s, lat_deg, lon_deg,
-                     s.llh.z(), s.std_ned_m.x(), s.std_ned_m.y(), s.std_ned_m.z());
+      fmt::format_to(out, FMT_COMPILE("{} {} {} {} {} {} {}\n"), s.t_s, lat_deg, lon_deg, s.llh.z(),
+                     s.std_ned_m.x(), s.std_ned_m.y(), s.std_ned_m.z());
     } else {
-      fmt::format_to(out, FMT_COMPILE("{} {} {} {} {} {} {} {} {} {} {} {} {}\n"), s.t_s,
-                     lat_deg, lon_deg, s.llh.z(), s.v_ned_mps.x(), s.v_ned_mps.y(),
-                     s.v_ned_mps.z(), s.std_ned_m.x(), s.std_ned_m.y(), s.std_ned_m.z(),
-                     s.vel_std_ned_mps.x(), s.vel_std_ned_mps.y(), s.vel_std_ned_mps.z());
+      fmt::format_to(out, FMT_COMPILE("{} {} {} {} {} {} {} {} {} {} {} {} {}\n"), s.t_s, lat_deg,
+                     lon_deg, s.llh.z(), s.v_ned_mps.x(), s.v_ned_mps.y(), s.v_ned_mps.z(),
+                     s.std_ned_m.x(), s.std_ned_m.y(), s.std_ned_m.z(), s.vel_std_ned_mps.x(),
+                     s.vel_std_ned_mps.y(), s.vel_std_ned_mps.z());
     }
     writer.MaybeFlush();
   }

@@ -30,15 +30,15 @@ struct Layout {
   PositionLayout position = PositionLayout::kLlhDeg;
   int pos = 2;  // first field of the position
   int q = -1;
-  int sd[3] = {-1, -1, -1};   // sdn sde sdu, or sdx sdy sdz
-  int sdc[3] = {-1, -1, -1};  // sdxy sdyz sdzx (ECEF)
+  int sd[3] = {-1, -1, -1};    // sdn sde sdu, or sdx sdy sdz
+  int sdc[3] = {-1, -1, -1};   // sdxy sdyz sdzx (ECEF)
   int vel[3] = {-1, -1, -1};   // vn ve vu, or vx vy vz (out-outvel); all or none
   int sdv[3] = {-1, -1, -1};   // sdvn sdve sdvu, or sdvx sdvy sdvz; may be absent
   int sdvc[3] = {-1, -1, -1};  // sdvxy sdvyz sdvzx (ECEF); may be absent
+  int fields = 0;              // fields a data line needs
+  std::string column_line;     // the header line the layout came from (empty = assumed)
   bool HasVelocity() const { return vel[0] >= 0; }
   bool HasVelocityStd() const { return sdv[0] >= 0 && sdv[1] >= 0 && sdv[2] >= 0; }
-  int fields = 0;             // fields a data line needs
-  std::string column_line;    // the header line the layout came from (empty = assumed)
 };
 
 std::vector<std::string> Tokens(const std::string& s) {
@@ -205,7 +205,157 @@ Layout DefaultLayout() {
   return l;
 }
 
-// The fix's velocity from the data line's fields f (a layout with velocity columns), into
+// The fields of the current data line, parsed with errors naming the file, the line and the
+// field.
+class FieldParser final {
+ public:
+  FieldParser(const std::string& path, const internal::LineReader& lines,
+              const std::string_view* fields)
+      : path_(path), lines_(lines), f_(fields) {}
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw InputError(path_, lines_.line_number(), what);
+  }
+  // The finite number in 0-based field k.
+  double Number(int k, const char* name) const {
+    double v = 0.0;
+    if (!internal::ParseField(f_[k], &v)) {
+      Fail(fmt::format("expected a finite number in field {} ({}), got '{}'", k + 1, name,
+                       std::string(f_[k].substr(0, 40))));
+    }
+    return v;
+  }
+  // The integer in text s, 0-based field k.
+  int Integer(std::string_view s, int k, const char* name) const {
+    double v = 0.0;
+    if (!internal::ParseField(s, &v) || v != std::floor(v) || std::abs(v) > 1e9) {
+      Fail(fmt::format("expected an integer in field {} ({}), got '{}'", k + 1, name,
+                       std::string(s.substr(0, 40))));
+    }
+    return static_cast<int>(v);
+  }
+  std::string_view Field(int k) const { return f_[k]; }
+
+ private:
+  const std::string& path_;
+  const internal::LineReader& lines_;
+  const std::string_view* f_;
+};
+
+// The epoch's GPS time from the first two fields: "yyyy/mm/dd hh:mm:ss.sss" or "week tow", on
+// the time scale of the header (UTC: GPS = UTC + leap_seconds; JST = UTC + 9 h).
+GpsTime EpochTime(const FieldParser& p, TimeScale scale, double leap_seconds) {
+  GpsTime gt;
+  const double leap = scale == TimeScale::kGpst  ? 0.0
+                      : scale == TimeScale::kUtc ? leap_seconds
+                                                 : leap_seconds - 9.0 * 3600.0;
+  const std::string_view d = p.Field(0);
+  if (d.find('/') != std::string_view::npos) {
+    int y = 0, mo = 0, dd = 0;
+    double ss = 0.0;
+    const std::string date(d), tod(p.Field(1));
+    char extra = 0;
+    if (std::sscanf(date.c_str(), "%d/%d/%d%c", &y, &mo, &dd, &extra) != 3 || mo < 1 || mo > 12 ||
+        dd < 1 || dd > 31 || y < 1980 || y > 2200) {
+      p.Fail(fmt::format("expected a date yyyy/mm/dd in field 1, got '{}'", date));
+    }
+    const size_t c1 = tod.find(':'), c2 = tod.rfind(':');
+    double hv = 0.0, mv = 0.0;
+    if (c1 == std::string::npos || c2 == c1 ||
+        !internal::ParseField(std::string_view(tod).substr(0, c1), &hv) ||
+        !internal::ParseField(std::string_view(tod).substr(c1 + 1, c2 - c1 - 1), &mv) ||
+        !internal::ParseField(std::string_view(tod).substr(c2 + 1), &ss) || hv < 0 || hv > 23 ||
+        mv < 0 || mv > 59 || ss < 0.0 || ss >= 61.0 || hv != std::floor(hv) ||
+        mv != std::floor(mv)) {
+      p.Fail(fmt::format("expected a time of day hh:mm:ss.sss in field 2, got '{}'", tod));
+    }
+    return GpsTimeFromCalendar(y, mo, dd, static_cast<int>(hv), static_cast<int>(mv), ss, leap);
+  }
+  const int week = p.Integer(d, 0, "GPS week");
+  const double tow = p.Number(1, "time of week");
+  if (week < 0 || tow < 0.0 || tow >= kSecondsPerWeek) {
+    p.Fail(fmt::format("expected a GPS week >= 0 and a time of week in [0, 604800), got {} {}",
+                       week, tow));
+  }
+  gt.week = week;
+  gt.sow_s = tow + leap;
+  while (gt.sow_s < 0.0) {
+    gt.sow_s += kSecondsPerWeek;
+    --gt.week;
+  }
+  while (gt.sow_s >= kSecondsPerWeek) {
+    gt.sow_s -= kSecondsPerWeek;
+    ++gt.week;
+  }
+  return gt;
+}
+
+// The epoch's antenna position (latitude and longitude in radians, ellipsoidal height).
+Vec3 EpochLlh(const FieldParser& p, const Layout& l) {
+  const int i = l.pos;
+  if (l.position == PositionLayout::kEcef) {
+    const Vec3 r_e(p.Number(i, "x-ecef"), p.Number(i + 1, "y-ecef"), p.Number(i + 2, "z-ecef"));
+    if (!(r_e.norm() > 6.0e6 && r_e.norm() < 8.0e6)) {
+      p.Fail(
+          fmt::format("expected an ECEF position 6000-8000 km from the Earth's centre, got "
+                      "{:.1f} km",
+                      r_e.norm() / 1e3));
+    }
+    return earth::GeodeticFromEcef(r_e);
+  }
+  double lat = 0.0, lon = 0.0, h = 0.0;
+  if (l.position == PositionLayout::kLlhDeg) {
+    lat = p.Number(i, "latitude");
+    lon = p.Number(i + 1, "longitude");
+    h = p.Number(i + 2, "height");
+  } else {
+    auto dms = [&](int k, const char* name) {
+      const double deg = p.Number(k, name), min = p.Number(k + 1, name),
+                   sec = p.Number(k + 2, name);
+      if (min < 0.0 || min >= 60.0 || sec < 0.0 || sec >= 60.0 || min != std::floor(min)) {
+        p.Fail(
+            fmt::format("expected {} as degrees, minutes [0, 60) and seconds [0, 60), got "
+                        "{} {} {}",
+                        name, deg, min, sec));
+      }
+      const bool negative = !p.Field(k).empty() && p.Field(k)[0] == '-';
+      const double a = std::fabs(deg) + min / 60.0 + sec / 3600.0;
+      return negative ? -a : a;
+    };
+    lat = dms(i, "latitude");
+    lon = dms(i + 3, "longitude");
+    h = p.Number(i + 6, "height");
+  }
+  if (!(lat >= -90.0 && lat <= 90.0)) {
+    p.Fail(fmt::format("expected latitude in [-90, 90] deg, got {}", lat));
+  }
+  if (!(lon >= -180.0 && lon < 360.0)) {
+    p.Fail(fmt::format("expected longitude in [-180, 360) deg, got {}", lon));
+  }
+  if (!(h >= -1.0e4 && h <= 1.0e6)) {
+    p.Fail(fmt::format("expected ellipsoidal height in [-10000, 1000000] m, got {}", h));
+  }
+  return Vec3(lat * math::kDegToRad, math::WrapPi(lon * math::kDegToRad), h);
+}
+
+// The epoch's position std in NED as reported (sdn sde sdu; or the diagonal of the ECEF
+// covariance rotated into NED at llh), before any floor.
+Vec3 EpochStdNed(const FieldParser& p, const Layout& l, const Vec3& llh) {
+  Vec3 sd(p.Number(l.sd[0], "std"), p.Number(l.sd[1], "std"), p.Number(l.sd[2], "std"));
+  if (l.position == PositionLayout::kEcef) {
+    auto cov = [](double signed_sqrt) { return signed_sqrt * std::fabs(signed_sqrt); };
+    math::Mat3 c_e;
+    const double cxy = cov(p.Number(l.sdc[0], "sdxy")), cyz = cov(p.Number(l.sdc[1], "sdyz")),
+                 czx = cov(p.Number(l.sdc[2], "sdzx"));
+    c_e << sd.x() * sd.x(), cxy, czx, cxy, sd.y() * sd.y(), cyz, czx, cyz, sd.z() * sd.z();
+    const math::Mat3 R_en = earth::RotationEcefFromNed(llh.x(), llh.y());
+    const math::Mat3 c_n = R_en.transpose() * c_e * R_en;
+    sd = c_n.diagonal().cwiseMax(0.0).cwiseSqrt();
+  }
+  return sd;
+}
+
+// The fix's velocity from the data line's fields (a layout with velocity columns), into
 // s->v_ned_mps and s->vel_std_ned_mps (s->llh already set): lat/lon/height layouts give
 // (vn, ve, -vu) with the std (sdvn, sdve, sdvu); ECEF ones R_ne v_e with the diagonal of
 // R_ne C_e R_en, C_e from sdvx sdvy sdvz and the signed square roots sdvxy sdvyz sdvzx. A std
@@ -213,29 +363,20 @@ Layout DefaultLayout() {
 // column takes options.velocity_std_ned_mps; without it that is an error. Returns false (no
 // velocity) for an epoch whose velocity and velocity std (columns present) are all zero:
 // RTKLIB found none.
-bool ReadVelocity(const Layout& l, const std::string_view* f, const RtklibReadOptions& options,
-                  const std::string& path, long line, ins::GnssSample* s) {
-  auto fail = [&](const std::string& what) { throw InputError(path, line, what); };
-  auto number = [&](int k, const char* name) {
-    double v = 0.0;
-    if (!internal::ParseField(f[k], &v)) {
-      fail(fmt::format("expected a finite number in field {} ({}), got '{}'", k + 1, name,
-                       std::string(f[k].substr(0, 40))));
-    }
-    return v;
-  };
+bool ReadVelocity(const Layout& l, const FieldParser& p, const RtklibReadOptions& options,
+                  ins::GnssSample* s) {
   const bool ecef = l.position == PositionLayout::kEcef;
   static const char* const kVelocityNames[2][3] = {{"vn", "ve", "vu"}, {"vx", "vy", "vz"}};
   static const char* const kStdNames[2][3] = {{"sdvn", "sdve", "sdvu"}, {"sdvx", "sdvy", "sdvz"}};
   Vec3 v = Vec3::Zero();
   Vec3 sd = Vec3::Zero();
-  for (int k = 0; k < 3; ++k) v[k] = number(l.vel[k], kVelocityNames[ecef][k]);
+  for (int k = 0; k < 3; ++k) v[k] = p.Number(l.vel[k], kVelocityNames[ecef][k]);
   if (l.HasVelocityStd()) {
     for (int k = 0; k < 3; ++k) {
-      sd[k] = number(l.sdv[k], kStdNames[ecef][k]);
+      sd[k] = p.Number(l.sdv[k], kStdNames[ecef][k]);
       if (sd[k] < 0.0) {
-        fail(fmt::format("expected a velocity std >= 0 m/s in field {} ({}), got {}",
-                         l.sdv[k] + 1, kStdNames[ecef][k], sd[k]));
+        p.Fail(fmt::format("expected a velocity std >= 0 m/s in field {} ({}), got {}",
+                           l.sdv[k] + 1, kStdNames[ecef][k], sd[k]));
       }
     }
   }
@@ -244,9 +385,9 @@ bool ReadVelocity(const Layout& l, const std::string_view* f, const RtklibReadOp
     math::Mat3 c_e = sd.cwiseAbs2().asDiagonal();
     if (l.sdvc[0] >= 0 && l.sdvc[1] >= 0 && l.sdvc[2] >= 0) {
       auto cov = [](double signed_sqrt) { return signed_sqrt * std::fabs(signed_sqrt); };
-      c_e(0, 1) = c_e(1, 0) = cov(number(l.sdvc[0], "sdvxy"));
-      c_e(1, 2) = c_e(2, 1) = cov(number(l.sdvc[1], "sdvyz"));
-      c_e(2, 0) = c_e(0, 2) = cov(number(l.sdvc[2], "sdvzx"));
+      c_e(0, 1) = c_e(1, 0) = cov(p.Number(l.sdvc[0], "sdvxy"));
+      c_e(1, 2) = c_e(2, 1) = cov(p.Number(l.sdvc[1], "sdvyz"));
+      c_e(2, 0) = c_e(0, 2) = cov(p.Number(l.sdvc[2], "sdvzx"));
     }
     const math::Mat3 R_en = earth::RotationEcefFromNed(s->llh.x(), s->llh.y());
     v = R_en.transpose() * v;
@@ -260,18 +401,20 @@ bool ReadVelocity(const Layout& l, const std::string_view* f, const RtklibReadOp
     if (options.velocity_std_ned_mps) {
       sd[k] = (*options.velocity_std_ned_mps)[k];
     } else if (!l.HasVelocityStd()) {
-      fail(fmt::format("expected the velocity std columns ({} {} {}) in the header or "
-                       "input.gnss_velocity_std_mps, got neither",
-                       kStdNames[ecef][0], kStdNames[ecef][1], kStdNames[ecef][2]));
+      p.Fail(
+          fmt::format("expected the velocity std columns ({} {} {}) in the header or "
+                      "input.gnss_velocity_std_mps, got neither",
+                      kStdNames[ecef][0], kStdNames[ecef][1], kStdNames[ecef][2]));
     } else {
-      fail(fmt::format("expected a velocity std >= {} m/s (0.1 mm/s) {}, got {} (set "
-                       "input.gnss_velocity_std_mps to give such epochs a velocity std)",
-                       kMinGnssVelocityStdMps,
-                       ecef ? fmt::format("{} from fields {}-{} (sdvx sdvy sdvz) rotated into "
-                                          "NED",
-                                          kNedNames[k], l.sdv[0] + 1, l.sdv[2] + 1)
-                            : fmt::format("in field {} ({})", l.sdv[k] + 1, kStdNames[0][k]),
-                       sd[k]));
+      p.Fail(
+          fmt::format("expected a velocity std >= {} m/s (0.1 mm/s) {}, got {} (set "
+                      "input.gnss_velocity_std_mps to give such epochs a velocity std)",
+                      kMinGnssVelocityStdMps,
+                      ecef ? fmt::format("{} from fields {}-{} (sdvx sdvy sdvz) rotated into "
+                                         "NED",
+                                         kNedNames[k], l.sdv[0] + 1, l.sdv[2] + 1)
+                           : fmt::format("in field {} ({})", l.sdv[k] + 1, kStdNames[0][k]),
+                      sd[k]));
     }
   }
   s->has_velocity = true;
@@ -301,23 +444,7 @@ RtklibData ReadRtklibPos(const std::string& path, const RtklibReadOptions& optio
   long epochs = 0;
   double first_t = 0.0, last_t = 0.0;
   bool warned_geodetic = false;
-  auto fail = [&](const std::string& what) { throw InputError(path, lines.line_number(), what); };
-  auto number = [&](int k, const char* name) {
-    double v = 0.0;
-    if (!internal::ParseField(f[k], &v)) {
-      fail(fmt::format("expected a finite number in field {} ({}), got '{}'", k + 1, name,
-                       std::string(f[k].substr(0, 40))));
-    }
-    return v;
-  };
-  auto integer = [&](std::string_view s, int k, const char* name) {
-    double v = 0.0;
-    if (!internal::ParseField(s, &v) || v != std::floor(v) || std::abs(v) > 1e9) {
-      fail(fmt::format("expected an integer in field {} ({}), got '{}'", k + 1, name,
-                       std::string(s.substr(0, 40))));
-    }
-    return static_cast<int>(v);
-  };
+  const FieldParser p(path, lines, f);
   while (lines.NextDataLine(&line)) {
     if (!layout) {
       // The header has been read: the last line naming the columns sets the layout.
@@ -346,126 +473,24 @@ RtklibData ReadRtklibPos(const std::string& path, const RtklibReadOptions& optio
     const Layout& l = *layout;
     const int count = internal::SplitFields(line, f, kMaxFields);
     if (count < l.fields) {
-      fail(
+      p.Fail(
           fmt::format("expected at least {} fields (time, position, Q, ns, std ... as in the "
                       "header{}), got {}",
                       l.fields, l.column_line.empty() ? "" : ": '" + l.column_line + "'", count));
     }
-    // Time.
-    GpsTime gt;
-    const double leap = l.scale == TimeScale::kGpst  ? 0.0
-                        : l.scale == TimeScale::kUtc ? options.leap_seconds
-                                                     : options.leap_seconds - 9.0 * 3600.0;
-    const std::string_view d = f[0];
-    if (d.find('/') != std::string_view::npos) {
-      int y = 0, mo = 0, dd = 0, hh = 0, mi = 0;
-      double ss = 0.0;
-      const std::string date(d), tod(f[1]);
-      char extra = 0;
-      if (std::sscanf(date.c_str(), "%d/%d/%d%c", &y, &mo, &dd, &extra) != 3 || mo < 1 || mo > 12 ||
-          dd < 1 || dd > 31 || y < 1980 || y > 2200) {
-        fail(fmt::format("expected a date yyyy/mm/dd in field 1, got '{}'", date));
-      }
-      const size_t c1 = tod.find(':'), c2 = tod.rfind(':');
-      double hv = 0.0, mv = 0.0;
-      if (c1 == std::string::npos || c2 == c1 ||
-          !internal::ParseField(std::string_view(tod).substr(0, c1), &hv) ||
-          !internal::ParseField(std::string_view(tod).substr(c1 + 1, c2 - c1 - 1), &mv) ||
-          !internal::ParseField(std::string_view(tod).substr(c2 + 1), &ss) || hv < 0 || hv > 23 ||
-          mv < 0 || mv > 59 || ss < 0.0 || ss >= 61.0 || hv != std::floor(hv) ||
-          mv != std::floor(mv)) {
-        fail(fmt::format("expected a time of day hh:mm:ss.sss in field 2, got '{}'", tod));
-      }
-      hh = static_cast<int>(hv);
-      mi = static_cast<int>(mv);
-      gt = GpsTimeFromCalendar(y, mo, dd, hh, mi, ss, leap);
-    } else {
-      const int week = integer(f[0], 0, "GPS week");
-      const double tow = number(1, "time of week");
-      if (week < 0 || tow < 0.0 || tow >= kSecondsPerWeek) {
-        fail(fmt::format("expected a GPS week >= 0 and a time of week in [0, 604800), got {} {}",
-                         week, tow));
-      }
-      gt.week = week;
-      gt.sow_s = tow + leap;
-      while (gt.sow_s < 0.0) {
-        gt.sow_s += kSecondsPerWeek;
-        --gt.week;
-      }
-      while (gt.sow_s >= kSecondsPerWeek) {
-        gt.sow_s -= kSecondsPerWeek;
-        ++gt.week;
-      }
-    }
+    const GpsTime gt = EpochTime(p, l.scale, options.leap_seconds);
     if (epochs == 0) out.gps_week = gt.week;
     const double t = order.Check(lines, (gt.week - out.gps_week) * kSecondsPerWeek + gt.sow_s);
     if (epochs++ == 0) first_t = t;
     last_t = t;
 
-    // Position.
     ins::GnssSample s;
     s.t_s = t;
-    const int p = l.pos;
-    Vec3 r_e = Vec3::Zero();
-    if (l.position == PositionLayout::kEcef) {
-      r_e = Vec3(number(p, "x-ecef"), number(p + 1, "y-ecef"), number(p + 2, "z-ecef"));
-      if (!(r_e.norm() > 6.0e6 && r_e.norm() < 8.0e6)) {
-        fail(
-            fmt::format("expected an ECEF position 6000-8000 km from the Earth's centre, got "
-                        "{:.1f} km",
-                        r_e.norm() / 1e3));
-      }
-      s.llh = earth::GeodeticFromEcef(r_e);
-    } else {
-      double lat = 0.0, lon = 0.0, h = 0.0;
-      if (l.position == PositionLayout::kLlhDeg) {
-        lat = number(p, "latitude");
-        lon = number(p + 1, "longitude");
-        h = number(p + 2, "height");
-      } else {
-        auto dms = [&](int k, const char* name) {
-          const double deg = number(k, name), min = number(k + 1, name), sec = number(k + 2, name);
-          if (min < 0.0 || min >= 60.0 || sec < 0.0 || sec >= 60.0 || min != std::floor(min)) {
-            fail(
-                fmt::format("expected {} as degrees, minutes [0, 60) and seconds [0, 60), got "
-                            "{} {} {}",
-                            name, deg, min, sec));
-          }
-          const bool negative = !f[k].empty() && f[k][0] == '-';
-          const double a = std::fabs(deg) + min / 60.0 + sec / 3600.0;
-          return negative ? -a : a;
-        };
-        lat = dms(p, "latitude");
-        lon = dms(p + 3, "longitude");
-        h = number(p + 6, "height");
-      }
-      if (!(lat >= -90.0 && lat <= 90.0)) {
-        fail(fmt::format("expected latitude in [-90, 90] deg, got {}", lat));
-      }
-      if (!(lon >= -180.0 && lon < 360.0)) {
-        fail(fmt::format("expected longitude in [-180, 360) deg, got {}", lon));
-      }
-      if (!(h >= -1.0e4 && h <= 1.0e6)) {
-        fail(fmt::format("expected ellipsoidal height in [-10000, 1000000] m, got {}", h));
-      }
-      s.llh = Vec3(lat * math::kDegToRad, math::WrapPi(lon * math::kDegToRad), h);
-    }
-
-    // Quality and std.
-    const int q = integer(f[l.q], l.q, "Q");
+    s.llh = EpochLlh(p, l);
+    const int q = p.Integer(p.Field(l.q), l.q, "Q");
     s.quality = q;
     const size_t qi = q >= 1 && q <= 6 ? static_cast<size_t>(q) : 0;
-    Vec3 sd(number(l.sd[0], "std"), number(l.sd[1], "std"), number(l.sd[2], "std"));
-    if (l.position == PositionLayout::kEcef) {
-      auto cov = [](double signed_sqrt) { return signed_sqrt * std::fabs(signed_sqrt); };
-      math::Mat3 c_e;
-      const double cxy = cov(number(l.sdc[0], "sdxy")), cyz = cov(number(l.sdc[1], "sdyz")),
-                   czx = cov(number(l.sdc[2], "sdzx"));
-      c_e << sd.x() * sd.x(), cxy, czx, cxy, sd.y() * sd.y(), cyz, czx, cyz, sd.z() * sd.z();
-      const math::Mat3 R_en = earth::RotationEcefFromNed(s.llh.x(), s.llh.y());
-      const math::Mat3 c_n = R_en.transpose() * c_e * R_en;
-      sd = c_n.diagonal().cwiseMax(0.0).cwiseSqrt();
-    }
+    Vec3 sd = EpochStdNed(p, l, s.llh);
     if (t < options.start_s) continue;
     if (t > options.end_s) break;
     ++out.read_by_quality[qi];
@@ -477,16 +502,15 @@ RtklibData ReadRtklibPos(const std::string& path, const RtklibReadOptions& optio
     sd = sd.cwiseMax(floor_m);
     for (int k = 0; k < 3; ++k) {
       if (!(sd[k] >= kMinGnssStdM) || !std::isfinite(sd[k])) {
-        fail(
-            fmt::format("expected a position std {} in field {}, got {} (set "
-                        "input.gnss_min_std_m to give such epochs a std)",
-                        sd[k] > 0.0 ? fmt::format(">= {} m (0.1 mm)", kMinGnssStdM)
-                                    : std::string("> 0 m"),
-                        l.sd[k] + 1, sd[k]));
+        p.Fail(fmt::format(
+            "expected a position std {} in field {}, got {} (set "
+            "input.gnss_min_std_m to give such epochs a std)",
+            sd[k] > 0.0 ? fmt::format(">= {} m (0.1 mm)", kMinGnssStdM) : std::string("> 0 m"),
+            l.sd[k] + 1, sd[k]));
       }
     }
     s.std_ned_m = sd;
-    if (l.HasVelocity() && !ReadVelocity(l, f, options, path, lines.line_number(), &s)) {
+    if (l.HasVelocity() && !ReadVelocity(l, p, options, &s)) {
       ++out.epochs_without_velocity;
     }
     ++out.kept_by_quality[qi];

@@ -45,8 +45,9 @@ void ValidateGnssOptions(const GnssSimOptions& o) {
   }
   const Vec3& sv = o.velocity_white_std_ned_mps;
   if (!FiniteVec(sv) || !((sv.array() == 0.0).all() || (sv.array() > 0.0).all())) {
-    throw Error("gnss velocity_std_mps must be finite and either 0 (no velocity) or > 0 on "
-                "every axis (a zero std makes estimators fail)");
+    throw Error(
+        "gnss velocity_std_mps must be finite and either 0 (no velocity) or > 0 on "
+        "every axis (a zero std makes estimators fail)");
   }
 }
 

@@ -188,8 +188,8 @@ std::string LineDegVelocity(const Fix& f, const Vec3& v_neu, const Vec3& sdv) {
   return fmt::format(
       "{} {:.11f} {:.11f} {:.4f} {} 12 {:.4f} {:.4f} {:.4f} 0.0 0.0 0.0 0.00 0.0 "
       "{:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} 0 0 0\n",
-      Date(f), f.lat_deg, f.lon_deg, f.h_m, f.q, f.sd.x(), f.sd.y(), f.sd.z(), v_neu.x(),
-      v_neu.y(), v_neu.z(), sdv.x(), sdv.y(), sdv.z());
+      Date(f), f.lat_deg, f.lon_deg, f.h_m, f.q, f.sd.x(), f.sd.y(), f.sd.z(), v_neu.x(), v_neu.y(),
+      v_neu.z(), sdv.x(), sdv.y(), sdv.z());
 }
 
 TEST(RtklibPosTest, VelocityColumnsGiveTheNedVelocityAndItsStd) {
