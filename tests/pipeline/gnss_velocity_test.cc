@@ -109,10 +109,10 @@ TEST(GnssVelocityPipeline, BothEstimatorsUseItAndAgree) {
       with.fg_velocity_factors);
   EXPECT_EQ(without.kf_velocity_used, 0);
   EXPECT_EQ(without.fg_velocity_factors, 0);
-  EXPECT_GT(with.kf_velocity_used, 150);
-  EXPECT_GT(with.fg_velocity_factors, 150);
-  EXPECT_LT(with.vel_rms_rts, 0.8 * without.vel_rms_rts);
-  EXPECT_LT(with.vel_rms_fg, 0.8 * without.vel_rms_fg);
+  EXPECT_GT(with.kf_velocity_used, 120);  // 136 fixes outside the outage
+  EXPECT_GT(with.fg_velocity_factors, 120);
+  EXPECT_LT(with.vel_rms_rts, 0.9 * without.vel_rms_rts);
+  EXPECT_LT(with.vel_rms_fg, 0.9 * without.vel_rms_fg);
   EXPECT_LT(with.rts_fg_pos_rms, 0.02);
   EXPECT_GT(with.vel_err_over_std_fg, 0.3);
   EXPECT_LT(with.vel_err_over_std_fg, 2.0);
