@@ -143,10 +143,7 @@ GnssInsSimReadOptions GnssInsSimOptions(const ProcessingConfig& c) {
 const std::vector<ImuFormatEntry>& ImuFormats() {
   static const std::vector<ImuFormatEntry> formats = {
       {"i2nav", IsI2navImu, OpenI2navImu, /*streams=*/true},
-      // Held: its records stream exactly (ImuReaderSource), but a streamed `smooth` starts the
-      // KF's coning and sculling from the record before the alignment epoch where the held
-      // series has none, and the results would move (by 1e-5 deg on the walk).
-      {"csv", IsCsvImu, OpenCsvImu, /*streams=*/false},
+      {"csv", IsCsvImu, OpenCsvImu, /*streams=*/true},
       // Its three files are held whole by the reader: streaming would save no memory.
       {"gnss_ins_sim", IsGnssInsSim, OpenGnssInsSimImu, /*streams=*/false},
   };

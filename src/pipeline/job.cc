@@ -101,7 +101,9 @@ HoldoutRequest ParseHoldout(const std::string& text) {
 
 namespace {
 
-// An IMU file read as a stream with the calibration compensation of PrepareInputs.
+// An IMU file read as a stream with the calibration compensation of PrepareInputs, from the
+// first record the held series keeps (the span's first time: records before the alignment's
+// start are compensated, as the held prefix was, and skipped).
 class CompensatedFileSource final : public imu::ImuSource {
  public:
   explicit CompensatedFileSource(const ImuStream& s) : stream_(s), file_(s.open, s.span) {}
@@ -110,9 +112,11 @@ class CompensatedFileSource final : public imu::ImuSource {
     if (stream_.calibration) compensator_.emplace(*stream_.calibration, stream_.nominal_dt_s);
   }
   bool Next(imu::ImuSample* sample) override {
-    if (!file_.Next(sample)) return false;
-    if (compensator_) *sample = compensator_->Compensate(*sample);
-    return true;
+    while (file_.Next(sample)) {
+      if (compensator_) *sample = compensator_->Compensate(*sample);
+      if (sample->t_s >= stream_.span.first_t_s) return true;
+    }
+    return false;
   }
   imu::ImuSpan Span() const override { return stream_.span; }
 
@@ -367,6 +371,11 @@ JobData PrepareInputs(const io::ProcessingConfig& config, imu::ImuSeries imu,
              a.rpy_std_rad.x() * math::kRadToDeg, a.rpy_std_rad.y() * math::kRadToDeg,
              a.rpy_std_rad.z() * math::kRadToDeg, a.nav.t_s);
     d.alignment = ins::ToString(a.method);
+    if (stream != nullptr && a.first_imu_index > 0) {
+      // The streamed passes start where the held series does (CompensatedFileSource).
+      stream->span.first_t_s = d.imu[a.first_imu_index].t_s;
+      stream->span.count -= a.first_imu_index;
+    }
     d.imu.erase(d.imu.begin(), d.imu.begin() + static_cast<long>(a.first_imu_index));
     d.initial = a.nav;
     // The estimators start from the alignment's uncertainty, never below the configured one

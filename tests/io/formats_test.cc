@@ -87,7 +87,7 @@ TEST(FormatRegistryTest, EachConfigurationSelectsOneFormat) {
     const char* gnss;  // nullptr: none
     bool streams;
   };
-  for (const Case& c : {Case{&files, "i2nav", nullptr, true}, Case{&csv, "csv", "rtklib_pos", false},
+  for (const Case& c : {Case{&files, "i2nav", nullptr, true}, Case{&csv, "csv", "rtklib_pos", true},
                         Case{&with_gnss, "i2nav", "i2nav", true},
                         Case{&sim, "gnss_ins_sim", "gnss_ins_sim", false}}) {
     int imu_selecting = 0, gnss_selecting = 0;
@@ -256,8 +256,8 @@ TEST(ImuReaderTest, GnssInsSimThroughTheInterfaceGivesTheFolderReadersImu) {
 }
 
 // A column file streamed (ImuReaderSource over two passes, which opens a fresh reader at each
-// Rewind) gives the records of the held reading; ReadInputs holds it even when asked to stream
-// (ImuFormatEntry::streams).
+// Rewind) gives the records of the held reading; ReadInputs streams it when asked, keeping the
+// span and (for the alignment) the prefix.
 TEST(ImuReaderTest, CsvStreamedEqualsHeld) {
   TempDir dir;
   std::string text;
@@ -278,8 +278,10 @@ TEST(ImuReaderTest, CsvStreamedEqualsHeld) {
   InputOptions options;
   options.stream_imu = true;
   const InputData asked = ReadInputs(c, options);
-  EXPECT_FALSE(asked.imu_streamed);
-  ExpectSameSeries(asked.imu, held.imu);
+  EXPECT_TRUE(asked.imu_streamed);
+  EXPECT_EQ(asked.imu_span.count, held.imu.size());
+  EXPECT_EQ(asked.imu_span.first_t_s, held.imu.front().t_s);
+  EXPECT_EQ(asked.imu_span.last_t_s, held.imu.back().t_s);
   ImuReaderSource source(ImuReaderOf(c), held.imu_span);
   for (int pass = 0; pass < 2; ++pass) {
     source.Rewind();
