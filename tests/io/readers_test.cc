@@ -248,31 +248,48 @@ TEST(ImuFileTest, EveryBadInputClassNamesFileLineAndExpectation) {
               {dir.File("missing.imu"), "cannot open file for reading"});
 }
 
+// Random fixes (seeded), with a velocity or without; and the write/read round trip of them.
+ins::GnssSeries RandomFixes(std::uint64_t seed, bool with_velocity) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  ins::GnssSeries in(200);
+  double t = 1000.0 * u(rng);
+  for (auto& g : in) {
+    t += 0.1 + u(rng);
+    g.t_s = t;
+    g.llh = ins::Vec3((u(rng) - 0.5) * kPi, (2.0 * u(rng) - 1.0) * kPi * 0.999,
+                      -100.0 + 9000.0 * u(rng));
+    g.std_ned_m = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 3.0 * u(rng));
+    if (!with_velocity) continue;
+    g.has_velocity = true;
+    g.v_ned_mps = ins::Vec3(60.0 * (u(rng) - 0.5), 60.0 * (u(rng) - 0.5), 5.0 * (u(rng) - 0.5));
+    g.vel_std_ned_mps = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 0.1 * u(rng));
+  }
+  return in;
+}
+
+void ExpectRoundTrip(const ins::GnssSeries& in, const ins::GnssSeries& out) {
+  ASSERT_EQ(out.size(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    ASSERT_EQ(out[i].t_s, in[i].t_s);
+    ASSERT_NEAR(out[i].llh.x(), in[i].llh.x(), 1e-15);
+    ASSERT_NEAR(out[i].llh.y(), in[i].llh.y(), 1e-15);
+    ASSERT_EQ(out[i].llh.z(), in[i].llh.z());
+    ASSERT_EQ(out[i].std_ned_m, in[i].std_ned_m);
+    ASSERT_EQ(out[i].has_velocity, in[i].has_velocity);
+    if (!in[i].has_velocity) continue;
+    ASSERT_EQ(out[i].v_ned_mps, in[i].v_ned_mps);
+    ASSERT_EQ(out[i].vel_std_ned_mps, in[i].vel_std_ned_mps);
+  }
+}
+
 TEST(GnssFileTest, RoundTripOverManySeeds) {
   TempDir dir;
   for (int seed = 0; seed < 20; ++seed) {
-    std::mt19937_64 rng(100 + seed);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    ins::GnssSeries in(200);
-    double t = 1000.0 * u(rng);
-    for (auto& g : in) {
-      t += 0.1 + u(rng);
-      g.t_s = t;
-      g.llh = ins::Vec3((u(rng) - 0.5) * kPi, (2.0 * u(rng) - 1.0) * kPi * 0.999,
-                        -100.0 + 9000.0 * u(rng));
-      g.std_ned_m = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 3.0 * u(rng));
-    }
+    const ins::GnssSeries in = RandomFixes(100 + seed, false);
     const std::string path = dir.File("gnss.txt");
     WriteGnssFile(path, in);
-    const ins::GnssSeries out = ReadGnssFile(path);
-    ASSERT_EQ(out.size(), in.size());
-    for (size_t i = 0; i < in.size(); ++i) {
-      ASSERT_EQ(out[i].t_s, in[i].t_s);
-      ASSERT_NEAR(out[i].llh.x(), in[i].llh.x(), 1e-15);
-      ASSERT_NEAR(out[i].llh.y(), in[i].llh.y(), 1e-15);
-      ASSERT_EQ(out[i].llh.z(), in[i].llh.z());
-      ASSERT_EQ(out[i].std_ned_m, in[i].std_ned_m);
-    }
+    ExpectRoundTrip(in, ReadGnssFile(path));
   }
 }
 
@@ -338,20 +355,7 @@ TEST(GnssFileTest, BadVelocityStdNamesFileLineAndColumn) {
 TEST(GnssFileTest, ThirteenColumnRoundTripOverManySeeds) {
   TempDir dir;
   for (int seed = 0; seed < 20; ++seed) {
-    std::mt19937_64 rng(300 + seed);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    ins::GnssSeries in(200);
-    double t = 1000.0 * u(rng);
-    for (auto& g : in) {
-      t += 0.1 + u(rng);
-      g.t_s = t;
-      g.llh = ins::Vec3((u(rng) - 0.5) * kPi, (2.0 * u(rng) - 1.0) * kPi * 0.999,
-                        -100.0 + 9000.0 * u(rng));
-      g.std_ned_m = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 3.0 * u(rng));
-      g.has_velocity = true;
-      g.v_ned_mps = ins::Vec3(60.0 * (u(rng) - 0.5), 60.0 * (u(rng) - 0.5), 5.0 * (u(rng) - 0.5));
-      g.vel_std_ned_mps = ins::Vec3(1e-3 + u(rng), 1e-3 + u(rng), 1e-3 + 0.1 * u(rng));
-    }
+    const ins::GnssSeries in = RandomFixes(300 + seed, true);
     const std::string path = dir.File("gnss13.txt");
     WriteGnssFile(path, in);
     if (seed == 0) {
@@ -359,18 +363,7 @@ TEST(GnssFileTest, ThirteenColumnRoundTripOverManySeeds) {
       const std::string first = text.substr(0, text.find('\n'));
       EXPECT_EQ(std::count(first.begin(), first.end(), ' '), 12) << first;
     }
-    const ins::GnssSeries out = ReadGnssFile(path);
-    ASSERT_EQ(out.size(), in.size());
-    for (size_t i = 0; i < in.size(); ++i) {
-      ASSERT_EQ(out[i].t_s, in[i].t_s);
-      ASSERT_NEAR(out[i].llh.x(), in[i].llh.x(), 1e-15);
-      ASSERT_NEAR(out[i].llh.y(), in[i].llh.y(), 1e-15);
-      ASSERT_EQ(out[i].llh.z(), in[i].llh.z());
-      ASSERT_EQ(out[i].std_ned_m, in[i].std_ned_m);
-      ASSERT_TRUE(out[i].has_velocity);
-      ASSERT_EQ(out[i].v_ned_mps, in[i].v_ned_mps);
-      ASSERT_EQ(out[i].vel_std_ned_mps, in[i].vel_std_ned_mps);
-    }
+    ExpectRoundTrip(in, ReadGnssFile(path));
   }
   // Fixes with and without a velocity do not share a file.
   ins::GnssSeries mixed(2);
