@@ -204,6 +204,19 @@ struct BadLine {
   std::string expectation;
 };
 
+// Each case written to dir/<name><extension> and read with read: an error naming the file,
+// the case's line and its expectation.
+template <typename Read>
+void ExpectEachBadLine(const TempDir& dir, const std::vector<BadLine>& cases,
+                       const std::string& extension, Read read) {
+  for (const BadLine& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string path = dir.File(c.name + extension);
+    WriteText(path, c.text);
+    ExpectError([&] { read(path); }, {fmt::format("{}:{}: ", path, c.line), c.expectation});
+  }
+}
+
 TEST(ImuFileTest, EveryBadInputClassNamesFileLineAndExpectation) {
   const std::string good = "100.000 1 2 3 4 5 6\n";
   const std::vector<BadLine> cases = {
@@ -232,12 +245,7 @@ TEST(ImuFileTest, EveryBadInputClassNamesFileLineAndExpectation) {
        "expected increasing time, got sow 100 twice (duplicated epoch)"},
   };
   TempDir dir;
-  for (const BadLine& c : cases) {
-    SCOPED_TRACE(c.name);
-    const std::string path = dir.File(c.name + ".imu");
-    WriteText(path, c.text);
-    ExpectError([&] { ReadImuFile(path); }, {fmt::format("{}:{}: ", path, c.line), c.expectation});
-  }
+  ExpectEachBadLine(dir, cases, ".imu", [](const std::string& f) { ReadImuFile(f); });
   const std::string empty = dir.File("empty.imu");
   WriteText(empty, "");
   ExpectError([&] { ReadImuFile(empty); }, {empty + ": expected IMU records", "got an empty file"});
@@ -344,12 +352,7 @@ TEST(GnssFileTest, BadVelocityStdNamesFileLineAndColumn) {
        "column 12 (std_ve), got 0"},
   };
   TempDir dir;
-  for (const BadLine& c : cases) {
-    SCOPED_TRACE(c.name);
-    const std::string path = dir.File(c.name + ".gnss");
-    WriteText(path, c.text);
-    ExpectError([&] { ReadGnssFile(path); }, {fmt::format("{}:{}: ", path, c.line), c.expectation});
-  }
+  ExpectEachBadLine(dir, cases, ".gnss", [](const std::string& f) { ReadGnssFile(f); });
 }
 
 TEST(GnssFileTest, ThirteenColumnRoundTripOverManySeeds) {
@@ -400,12 +403,7 @@ TEST(GnssFileTest, EveryBadInputClassNamesFileLineAndExpectation) {
        "expected a number in column 7 (std_d), got 'abc'"},
   };
   TempDir dir;
-  for (const BadLine& c : cases) {
-    SCOPED_TRACE(c.name);
-    const std::string path = dir.File(c.name + ".gnss");
-    WriteText(path, c.text);
-    ExpectError([&] { ReadGnssFile(path); }, {fmt::format("{}:{}: ", path, c.line), c.expectation});
-  }
+  ExpectEachBadLine(dir, cases, ".gnss", [](const std::string& f) { ReadGnssFile(f); });
   const std::string empty = dir.File("empty.gnss");
   WriteText(empty, "\n\n# nothing\n");
   ExpectError([&] { ReadGnssFile(empty); }, {empty + ": expected GNSS fixes", "got an empty file"});
@@ -486,12 +484,7 @@ TEST(NavFileTest, BadInputsNameFileLineAndExpectation) {
       {"time", good + good, 2, "duplicated epoch"},
   };
   TempDir dir;
-  for (const BadLine& c : cases) {
-    SCOPED_TRACE(c.name);
-    const std::string path = dir.File(c.name + ".nav");
-    WriteText(path, c.text);
-    ExpectError([&] { ReadNavFile(path); }, {fmt::format("{}:{}: ", path, c.line), c.expectation});
-  }
+  ExpectEachBadLine(dir, cases, ".nav", [](const std::string& f) { ReadNavFile(f); });
   const std::string empty = dir.File("empty.nav");
   WriteText(empty, "");
   ExpectError([&] { ReadNavFile(empty); }, {empty + ": expected trajectory epochs", "empty file"});
