@@ -205,8 +205,9 @@ class ForwardFilter {
   // when a GNSS epoch split it, and since the last ZARU update.
   Vec3 epoch_dtheta_ = Vec3::Zero();
   double epoch_dt_ = 0.0;
-  Vec3 last_omega_raw_ = Vec3::Zero();  // epoch_dtheta_ / epoch_dt_ of the last record
-  bool rate_known_ = false;             // a record has been integrated
+  // epoch_dtheta_ and epoch_dt_ of the last record (its rate is formed only where needed).
+  Vec3 last_epoch_dtheta_ = Vec3::Zero();
+  double last_epoch_dt_ = 0.0;
   double vel_nis_sum_ = 0.0;
   Vec3 zaru_dtheta_ = Vec3::Zero();
   double zaru_span_s_ = 0.0;
@@ -523,11 +524,13 @@ void ForwardFilter<N>::ProcessGnssVelocity(const ins::GnssSample& g) {
   }
   const Vec3& lever = sens_.lever_arm_b;
   // Before the first record no rate is known, and the lever-arm term needs one.
-  if (epoch_dt_ <= 0.0 && !rate_known_ && lever.squaredNorm() > 0.0) return;
+  if (epoch_dt_ <= 0.0 && last_epoch_dt_ <= 0.0 && lever.squaredNorm() > 0.0) return;
   const Vec3 omega_ie_n =
       opt_.strapdown.earth_rotation ? earth::EarthRateNed(nav_.llh.x()) : Vec3::Zero();
   // The compensated rate of the record (piece) ending here, else of the last record.
-  const Vec3 omega_raw = epoch_dt_ > 0.0 ? Vec3(epoch_dtheta_ / epoch_dt_) : last_omega_raw_;
+  const Vec3 omega_raw = epoch_dt_ > 0.0        ? Vec3(epoch_dtheta_ / epoch_dt_)
+                         : last_epoch_dt_ > 0.0 ? Vec3(last_epoch_dtheta_ / last_epoch_dt_)
+                                                : Vec3::Zero();
   const Vec3 omega_eb_b = omega_raw - sens_.gyro_bias - R_nb_.transpose() * omega_ie_n;
   const Vec3 y = g.v_ned_mps - (nav_.v_n + R_nb_ * omega_eb_b.cross(lever));
   const Eigen::Matrix<double, 3, N> H = GnssVelocityJacobian<N>(R_nb_, omega_eb_b, lever);
@@ -742,8 +745,8 @@ void ForwardFilter<N>::ProcessVehicle(double wheel_speed_mps) {
 template <int N>
 void ForwardFilter<N>::RecordEpoch() {
   if (epoch_dt_ > 0.0) {
-    last_omega_raw_ = epoch_dtheta_ / epoch_dt_;
-    rate_known_ = true;
+    last_epoch_dtheta_ = epoch_dtheta_;
+    last_epoch_dt_ = epoch_dt_;
   }
   epoch_dtheta_.setZero();
   epoch_dt_ = 0.0;
